@@ -157,6 +157,8 @@ def main(argv=None) -> int:
     ap.add_argument("--nusmv-timeout", type=float, default=120.0)
     ap.add_argument("--nusmv-memory", type=int, default=8000, help="MB")
     ap.add_argument("--write", action="store_true", help="update this section of RESULTS.md")
+    ap.add_argument("--symbolic", action="store_true",
+                    help="also run benchmarks/symbolic.py (the symbolic engines; its own RESULTS.md section)")
     args = ap.parse_args(argv)
     import platform
 
@@ -186,6 +188,10 @@ def main(argv=None) -> int:
         else:
             new = old.rstrip("\n") + "\n\n" + text
         path.write_text(new, encoding="utf-8")
+    if args.symbolic:
+        import symbolic
+
+        symbolic.main(["--write"] if args.write else [])
     return 0
 
 

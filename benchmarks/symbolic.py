@@ -26,7 +26,7 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent))
 
 import bt_dsl  # noqa: E402
-from bt_dsl.verify.symbolic import Encoding, check_invariant, check_ltl, check_range, check_spec  # noqa: E402
+from bt_dsl.verify.symbolic import DEFAULT_ENCODING, Encoding, check_invariant, check_ltl, check_range, check_spec  # noqa: E402,E501
 from bt_dsl.verify.symbolic.encode import SymbolicMission, mission_ts  # noqa: E402
 from bt_dsl.verify.symbolic.safety import SafetyChecker  # noqa: E402
 from families import binary_tree_bt  # noqa: E402
@@ -73,8 +73,12 @@ def pipeline_table(timeout: float) -> list[str]:
             cells.append(_cell(r))
         rows.append(f"| {r0.name} | {r0.kind} | " + " | ".join(cells) + " |")
         print(rows[-1], file=sys.stderr)
-    rows.append("| **all (invariants + range_ok)** | | " + " | ".join(
+    rows.append("| **total: all properties (invariants and range_ok)** | | " + " | ".join(
         f"{totals[e]:.1f} s ({inv_totals[e]:.1f} s)" for e in ENCODINGS) + " |")
+    a, b = ENCODINGS
+    rows += ["", f"Invariants and `range_ok`: {a.value} {inv_totals[a]:.1f} s, {b.value} {inv_totals[b]:.1f} s "
+             f"({inv_totals[a] / max(inv_totals[b], 1e-9):.1f}x); all properties: {a.value} {totals[a]:.1f} s, "
+             f"{b.value} {totals[b]:.1f} s. The default encoding is `{DEFAULT_ENCODING.value}`."]
     return rows
 
 
@@ -105,8 +109,9 @@ def bmc_depth_table(levels: list[int], seconds: float, encodings) -> list[str]:
             c = sm.c
             bad = c.and_(sm.started.cur, c.not_(sm.predicate(m.specs[-1].formula)))
             ck = SafetyChecker(mission_ts(sm), bad, timeout=seconds, induction=False)
+            t1 = time.monotonic()
             out = ck.run(2 ** level + 1)
-            found = f"yes, {out.k} ticks" if out.status == "violated" else "no"
+            found = f"yes, {out.k} ticks in {time.monotonic() - t1:.1f} s" if out.status == "violated" else "no"
             depth = out.k if out.status == "violated" else max(out.depth, 0)
             rows.append(f"| {level} | {len(m.nodes)} | {2 ** level} | {e.value} | {build:.1f} | {depth} | {found} |")
             print(rows[-1], file=sys.stderr)

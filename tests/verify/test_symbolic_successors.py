@@ -4,7 +4,8 @@ From every state the interpreter reaches (up to a cap), the current copy of the 
 is pinned to that state and every next state `trans` allows is enumerated with the
 solver: the set must equal `bt_dsl.interp.successors` (next states), the faults possible
 in that step must be the interpreter's error successors (kind, node, variable, value),
-and the initial states must be `initial_states`. Both encodings (integers, bit-vectors),
+and the initial states must be `initial_states`; the domain constraints induction starts
+from must hold initially and after every tick. Both encodings (integers, bit-vectors),
 on the examples and on random missions of the shared strategy (with range overflows).
 `SYMBOLIC_EXAMPLES=<n>` raises the number of random missions.
 """
@@ -22,6 +23,7 @@ from hypothesis import strategies as st
 import bt_dsl
 from bt_dsl.interp import initial_states, successors
 from bt_dsl.verify.symbolic import Encoding, Observe, SymbolicMission
+from bt_dsl.verify.symbolic.encode import domain_is_invariant
 from bt_dsl.verify.symbolic.values import SORT_NUM
 
 from strategies import missions
@@ -84,6 +86,7 @@ def symbolic_initial(sm: SymbolicMission) -> set:
 def compare(source: str, encoding: Encoding, cap: int = CAP) -> None:
     m = bt_dsl.load(source)
     sm = SymbolicMission(m, encoding, Observe.ALL)
+    assert domain_is_invariant(sm), f"the domain constraints are not invariant ({encoding.value})\n{source}"
     init = initial_states(m)
     got_init = symbolic_initial(sm)
     assert got_init == set(init), (f"initial states differ ({encoding.value})\nonly interpreter: "

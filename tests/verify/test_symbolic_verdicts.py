@@ -45,7 +45,7 @@ from families import binary_tree_bt, checklist_bt  # noqa: E402
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 RANDOM = int(os.environ.get("SYMBOLIC_EXAMPLES", "30"))
 SLOW = bool(os.environ.get("SYMBOLIC_SLOW"))
-LTL_TIMEOUT = 20.0
+LTL_TIMEOUT = 10.0
 
 
 def explicit(m) -> ExplicitChecker:

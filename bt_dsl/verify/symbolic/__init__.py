@@ -8,8 +8,9 @@ Modules, bottom up:
   init, one tick as `trans`, faults, deadlock, state predicates;
 - `system`: the transition-system record the engines share and its unrolling;
 - `safety`: incremental BMC and k-induction with lazily added simple-path constraints;
-- `ltl`: the linear bounded-LTL encoding (lasso counterexamples, fairness on the loop)
-  and liveness-to-safety for proofs;
+- `pdr`: proofs by IC3/PDR (z3's Spacer on Horn clauses), certificates re-checked;
+- `ltl`: the linear bounded-LTL encoding (lasso counterexamples, fairness on the loop),
+  the bad-prefix tableau of safety properties and liveness-to-safety, for proofs;
 - `traces`: solver models to input traces, replayed in the interpreter;
 - `check`: one property in, one `PropertyResult` out.
 

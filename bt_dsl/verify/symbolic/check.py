@@ -1,13 +1,17 @@
 """The symbolic engines' entry points: one property in, one `PropertyResult` out.
 
-- `check_invariant(m, spec)`: BMC for counterexamples, k-induction for proofs
-  (`method` "bmc" with the counterexample's length, or "k-induction" with the proof's k);
-- `check_range(m)`: the built-in `range_ok` (no tick faults), the same engines on the
+- `check_invariant(m, spec)`: a portfolio on "some reachable state breaks the invariant":
+  BMC and k-induction (`safety.py`) up to `FIRST_DEPTH` or a first time slice, then PDR
+  (`pdr.py`), then BMC and k-induction again up to the bound. `method` is "bmc" (with the
+  counterexample's length), "k-induction" (with the proof's k) or "pdr" (with its frames);
+- `check_range(m)`: the built-in `range_ok` (no tick faults), the same portfolio on the
   bad condition "this tick faults"; the counterexample ends with the faulting tick's input;
 - `check_deadlock(m)`: a reachable state with no successor (the `assume`s exclude every
   sensing outcome), or no initial state at all;
-- `check_ltl(m, spec)`: lasso BMC ("ltl-bmc") for counterexamples, liveness-to-safety
-  with k-induction ("liveness-to-safety", with its k) for proofs;
+- `check_ltl(m, spec)`: lasso BMC ("ltl-bmc") for counterexamples; for proofs, first
+  (for a safety property) the bad-prefix tableau as an invariant ("k-induction"/"pdr"),
+  then liveness-to-safety ("liveness-to-safety"), each by k-induction then PDR;
+- `check_fairness(m)`: whether any fair run exists (kind `vacuity`);
 - `check_ctl(m, spec)`: `unsupported` (the explicit engine or NuSMV decide CTL).
 
 `bound` is the largest depth searched and the largest k tried; `timeout` (seconds) is the
@@ -19,16 +23,17 @@ one that does not replay is reported as `unknown` with the reason, never as a vi
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import replace
 from itertools import product
 
 from pysmt.fnode import FNode
 
-from bt_dsl.model import Mission, Spec, SpecKind
+from bt_dsl.model import BoolType, EnumType, IntType, Mission, Spec, SpecKind
 from bt_dsl.verify.formula import FALSE, FormulaError, neg, nnf, split_ltl
 from bt_dsl.verify.replay import confirm
-from bt_dsl.verify.result import Counterexample, PropertyResult, Verdict, VerifyReport
+from bt_dsl.verify.result import PropertyResult, Verdict, VerifyReport
 from bt_dsl.verify.symbolic.encode import SymbolicMission, Unsupported, mission_ts, symbolic_mission
 from bt_dsl.verify.symbolic.ltl import LassoBMC, bad_prefix_system, is_cosafety, liveness_to_safety
 from bt_dsl.verify.symbolic.pdr import pdr
@@ -41,9 +46,10 @@ from bt_dsl.verify.symbolic.values import Encoding
 DEFAULT_BOUND = 40
 #: the faster encoding on the benchmarks (benchmarks/RESULTS.md, "Symbolic engines")
 DEFAULT_ENCODING = Encoding.BV
-#: BMC and k-induction run alone up to this depth (or FIRST_SLICE seconds without a time
-#: limit, a quarter of it with one) before PDR gets its turn (PDR_SLICE seconds, or half
-#: of what is left)
+#: BMC and k-induction run alone up to this depth (FIRST_SLICE seconds at most, a quarter
+#: of the time limit if that is less) before PDR gets its turn (PDR_SLICE seconds without
+#: a limit; with one, 40% of what is left for safety -- BMC still has to find a deep
+#: counterexample -- and 75% for LTL, where PDR is what proves)
 FIRST_DEPTH = 12
 FIRST_SLICE = 3.0
 PDR_SLICE = 30.0
@@ -52,6 +58,23 @@ PDR_SLICE = 30.0
 EXPAND_LIMIT = 256
 
 ENGINE = "bmc"
+
+
+def _unsupported_as_result(name: str | None, kind: str):
+    """Turn `Unsupported` (a mission the encoding does not cover) into an `unsupported`
+    result instead of an exception; `name` None: the spec's own name and kind."""
+    def wrap(fn):
+        @functools.wraps(fn)
+        def checked(m: Mission, *args, **kwargs) -> PropertyResult:
+            try:
+                return fn(m, *args, **kwargs)
+            except Unsupported as exc:
+                spec = _spec(m, args[0] if args else kwargs["spec"]) if name is None else None
+                return PropertyResult(spec.name if spec else name, spec.kind.value if spec else kind,  # type: ignore[arg-type]
+                                      Verdict.UNSUPPORTED, ENGINE, None, 0.0, None, _source(m, spec),
+                                      f"the symbolic encoding does not cover this mission: {exc}")
+        return checked
+    return wrap
 
 
 def _source(m: Mission, spec: Spec | None) -> str:
@@ -119,7 +142,7 @@ def _portfolio(m: Mission, sm: SymbolicMission, ts: SymTS, bad: FNode, name: str
     if bad.is_forall():  # Spacer takes no quantified constraints (a large deadlock check)
         out = ck.run(limit, deadline)
         return _safety_result(m, sm, name, kind, source, out, t0, faulting, what)
-    p = pdr(ts, bad, deadline, _budget(deadline, PDR_SLICE, 0.5))
+    p = pdr(ts, bad, deadline, _budget(deadline, PDR_SLICE, 0.4))
     if p.status == "proved":
         return PropertyResult(name, kind, Verdict.PROVED, "pdr", p.levels, time.monotonic() - t0, None, source,
                               f"PDR (z3 Spacer) with {p.levels} frames; its inductive invariant "
@@ -128,8 +151,10 @@ def _portfolio(m: Mission, sm: SymbolicMission, ts: SymTS, bad: FNode, name: str
         ck.induction = False  # a bad step is reachable: only the counterexample is missing
     out = ck.run(limit, deadline)
     res = _safety_result(m, sm, name, kind, source, out, t0, faulting, what)
-    if res.verdict is Verdict.UNKNOWN and p.status == "reachable":
-        res = replace(res, reason=res.reason + "; PDR finds a bad step reachable, deeper than the bound")
+    if res.verdict is Verdict.UNKNOWN:
+        note = ("PDR finds a bad step reachable, deeper than the bound" if p.status == "reachable"
+                else f"PDR: {p.reason}")
+        res = replace(res, reason=f"{res.reason}; {note}")
     return res
 
 
@@ -147,6 +172,7 @@ def _budget(deadline: Deadline, default: float, share: float) -> float:
     return default if left is None else max(0.5, left * share)
 
 
+@_unsupported_as_result(None, "invariant")
 def check_invariant(m: Mission, spec: Spec | str, bound: int | None = None, timeout: float | None = None,
                     encoding: Encoding | str | None = None) -> PropertyResult:
     spec = _spec(m, spec)
@@ -157,6 +183,7 @@ def check_invariant(m: Mission, spec: Spec | str, bound: int | None = None, time
     return _portfolio(m, sm, mission_ts(sm), bad, spec.name, "invariant", _source(m, spec), bound, timeout)
 
 
+@_unsupported_as_result("range_ok", "invariant")
 def check_range(m: Mission, bound: int | None = None, timeout: float | None = None,
                 encoding: Encoding | str | None = None) -> PropertyResult:
     """The built-in `range_ok`: no reachable tick assigns out of range, divides by zero or
@@ -197,8 +224,6 @@ def deadlock_condition(sm: SymbolicMission) -> FNode:
 
 def _type_for(sm: SymbolicMission, iv, v):
     """The model type of a candidate value of an input (to build its constant)."""
-    from bt_dsl.model import BoolType, EnumType, IntType
-
     if iv.sort.kind == "bool":
         return BoolType()
     if iv.sort.kind == "small":
@@ -206,6 +231,7 @@ def _type_for(sm: SymbolicMission, iv, v):
     return IntType(v, v)
 
 
+@_unsupported_as_result("deadlock", "deadlock")
 def check_deadlock(m: Mission, bound: int | None = None, timeout: float | None = None,
                    encoding: Encoding | str | None = None) -> PropertyResult:
     t0 = time.monotonic()
@@ -233,6 +259,7 @@ def check_deadlock(m: Mission, bound: int | None = None, timeout: float | None =
                       what="the assumes exclude every environment value from the last state")
 
 
+@_unsupported_as_result(None, "ltl")
 def check_ltl(m: Mission, spec: Spec | str, bound: int | None = None, timeout: float | None = None,
               encoding: Encoding | str | None = None, prove: bool = True) -> PropertyResult:
     t0 = time.monotonic()
@@ -247,6 +274,7 @@ def check_ltl(m: Mission, spec: Spec | str, bound: int | None = None, timeout: f
     return _ltl(m, _sm(m, encoding), split.formula, split.atoms, base, bound, timeout, prove, t0)
 
 
+@_unsupported_as_result("fairness", "vacuity")
 def check_fairness(m: Mission, bound: int | None = None, timeout: float | None = None,
                    encoding: Encoding | str | None = None) -> PropertyResult:
     """Whether some infinite run meets every `fair` constraint: `violated` (kind
@@ -426,31 +454,35 @@ def check_spec(m: Mission, spec: Spec | str, bound: int | None = None, timeout: 
                encoding: Encoding | str | None = None) -> PropertyResult:
     spec = _spec(m, spec)
     fn = {SpecKind.INVARIANT: check_invariant, SpecKind.LTL: check_ltl, SpecKind.CTL: check_ctl}[spec.kind]
-    try:
-        return fn(m, spec, bound, timeout, encoding)
-    except Unsupported as exc:
-        return PropertyResult(spec.name, spec.kind.value, Verdict.UNSUPPORTED, "bmc", None, 0.0, None,
-                              _source(m, spec), str(exc))
+    return fn(m, spec, bound, timeout, encoding)
 
 
 def verify_symbolic(m: Mission, only: list[str] | None = None, bound: int | None = None,
                     timeout: float | None = None, encoding: Encoding | str | None = None) -> VerifyReport:
     """Every spec of `m` (or the `only` named ones) and `range_ok` with the symbolic
     engines; `deadlock` and `fairness` (vacuity) as the explicit engine reports them, only
-    when violated. `timeout` applies to each property."""
-    want = (lambda name: only is None or name in only)
-    results: list[PropertyResult] = []
+    when violated. `timeout` is for the whole report: each property gets an equal share of
+    what is left when its turn comes (so time a quick one leaves goes to the later ones)."""
+
+    def want(name: str) -> bool:
+        return only is None or name in only
+
+    jobs: list[tuple[str, object]] = []
     if want("deadlock"):
-        r = check_deadlock(m, bound, timeout, encoding)
-        if r.verdict is Verdict.VIOLATED:
-            results.append(r)
+        jobs.append(("deadlock", lambda t: check_deadlock(m, bound, t, encoding)))
     if want("range_ok"):
-        results.append(check_range(m, bound, timeout, encoding))
+        jobs.append(("range_ok", lambda t: check_range(m, bound, t, encoding)))
     if m.environment.fairs and want("fairness"):
-        r = check_fairness(m, bound, timeout, encoding)
-        if r.verdict is Verdict.VIOLATED:
-            results.append(r)
+        jobs.append(("fairness", lambda t: check_fairness(m, bound, t, encoding)))
     for spec in m.specs:
         if want(spec.name):
-            results.append(check_spec(m, spec, bound, timeout, encoding))
+            jobs.append((spec.name, lambda t, spec=spec: check_spec(m, spec, bound, t, encoding)))
+    end = None if timeout is None else time.monotonic() + timeout
+    results: list[PropertyResult] = []
+    for n, (name, job) in enumerate(jobs):
+        share = None if end is None else max(0.0, end - time.monotonic()) / (len(jobs) - n)
+        r = job(share)  # type: ignore[operator]
+        if name in ("deadlock", "fairness") and r.verdict is not Verdict.VIOLATED:
+            continue
+        results.append(r)
     return VerifyReport(m.name, ENGINE, tuple(results))

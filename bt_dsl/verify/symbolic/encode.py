@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import enum
 import weakref
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable
 
 from pysmt.environment import Environment
@@ -212,10 +212,11 @@ class _Frame:
     """Where an expression's names get their terms."""
 
     def __init__(self, var: Callable[[str, Scope], FNode], params: dict[str, Any] | None = None,
-                 status: Callable[[str], FNode] | None = None):
+                 status: Callable[[str], FNode] | None = None, slots: dict[str, int] | None = None):
         self.var = var
         self.params = params or {}
         self.status = status
+        self.slots = slots or {}  # a leaf's locals: name -> slot in the locals vector
 
 
 class ExprCompiler:
@@ -268,8 +269,8 @@ class ExprCompiler:
             case Unary(op=UnOp.NEG, arg=a):
                 x, f = self.ev(a, fr)
                 return c.neg(x), f
-            case Binary(op=op, left=l, right=r):
-                return self._binary(op, l, r, fr)
+            case Binary(op=op, left=left, right=right):
+                return self._binary(op, left, right, fr)
             case Ite(cond=cond, then=t, other=o):
                 x, fc = self.ev(cond, fr)
                 a, fa = self.ev(t, fr)
@@ -311,10 +312,10 @@ class ExprCompiler:
                 raise Unsupported("temporal operators are not state predicates")
         raise Unsupported(f"cannot encode {type(e).__name__}")
 
-    def _binary(self, op: BinOp, l: Expr, r: Expr, fr: _Frame):
+    def _binary(self, op: BinOp, left: Expr, right: Expr, fr: _Frame):
         c = self.c
-        a, fa = self.ev(l, fr)
-        b, fb = self.ev(r, fr)
+        a, fa = self.ev(left, fr)
+        b, fb = self.ev(right, fr)
         if op is BinOp.AND:
             return c.and_(a, b), _any(c, fa, _guard(c, a, fb))
         if op is BinOp.OR:
@@ -485,7 +486,10 @@ class SymbolicMission:
         for i, s in enumerate(lay.local_slots):
             self._add(f"loc.{s.leaf}.{s.name}", VarKind.LOCAL, i, _sort_of(s.decl.type),
                       self._type_domain(s.decl.type), s.decl.type)
-        status_dom = (lambda x: c.code_domain(x, N_STATUS, SORT_STATUS))
+
+        def status_dom(x: FNode) -> FNode:
+            return c.code_domain(x, N_STATUS, SORT_STATUS)
+
         for n in lay.nodes:
             self._add(f"st.{n.path}", VarKind.STATUS, n.index, SORT_STATUS, status_dom)
         for n in lay.nodes:
@@ -499,7 +503,7 @@ class SymbolicMission:
                           lambda x, k=n.count: c.in_range(x, 0, max(k - 1, 0)))
             elif kind == "final":
                 self._add(f"mem.{n.path}", VarKind.MEMORY, n.index, SORT_STATUS,
-                          lambda x: c.not_(c.eq(x, c.code(R, SORT_STATUS))))
+                          lambda x: c.and_(status_dom(x), c.not_(c.eq(x, c.code(R, SORT_STATUS)))))
         for i in self.observed_nodes:
             self._add(f"obs.{lay.paths[i]}", VarKind.OBSERVED, i, SORT_STATUS, status_dom)
         if self.observe is Observe.ALL:
@@ -723,8 +727,7 @@ class _Step:
     def choice(self, node: str, label: str, sort: Sort, g: FNode, allowed: Callable[[FNode], FNode],
                mtype: Type | None, values: tuple = ()) -> FNode:
         c = self.c
-        prefix = "in.env." if node == ENVIRONMENT else "in."
-        x = c.var(f"{prefix}{node}.{label}", sort)
+        x = c.var(f"in.choice.{node}.{label}", sort)
         executed = c.and_(self.ok, g)
         self.sm.inputs.append(x)
         constraint = c.implies(executed, allowed(x))
@@ -884,14 +887,12 @@ class _Step:
                 return self.env_now[lay.env_index[name]]
             return self.loc[slots[name]]
 
-        fr = _Frame(var, dict(n.args))
-        fr.slots = slots  # type: ignore[attr-defined]
-        return fr
+        return _Frame(var, dict(n.args), slots=slots)
 
     def leaf_exec(self, n: NodeInfo) -> "_Exec":
         lay, c = self.lay, self.c
         fr = self.leaf_frame(n)
-        slots = fr.slots  # type: ignore[attr-defined]
+        slots = fr.slots
 
         def write(scope: Scope, name: str, v: FNode, g: FNode) -> None:
             if scope is Scope.LOCAL:
@@ -1243,6 +1244,19 @@ def symbolic_mission(m: Mission, encoding: Encoding | str = Encoding.BV,
     sm = SymbolicMission(m, encoding, observe)
     _CACHE[key] = (weakref.ref(m, lambda _r, key=key: _CACHE.pop(key, None)), sm)
     return sm
+
+
+def domain_is_invariant(sm: SymbolicMission) -> bool:
+    """Whether the domain constraints hold initially and after every tick, as the encoding
+    intends (induction and PDR start from states within them). One solver query over
+    `trans`; the tests run it on the examples and on random missions."""
+    c = sm.c
+    nxt = {sv.cur: sv.nxt for sv in sm.state_vars}
+    solver = sm.env.factory.Solver(name="z3")
+    solver.add_assertion(c.or_(c.and_(sm.init, c.not_(sm.domain)),
+                               c.and_(sm.domain, sm.trans,
+                                      c.not_(sm.env.substituter.substitute(sm.domain, nxt)))))
+    return not solver.solve()
 
 
 def mission_ts(sm: SymbolicMission):

@@ -17,8 +17,15 @@ interleaves, for d = 0, 1, 2, ...:
   solved again; a path with no repeated state is a genuine induction counterexample and
   d grows. (k = 0: bad is unsatisfiable in every state.) A step case can be much harder
   than BMC at the same depth, so it is tried only while the step cases have not taken
-  more time than the BMC queries (and always at the bound); a skipped k is simply
-  covered by a later, longer step.
+  more time than the BMC queries, and one step case gets about as long as the BMC queries
+  so far before it counts as open (always tried in full at the bound); a skipped k is
+  covered by a later, longer step. `run` can be called again to continue from the depth
+  reached, with a new deadline (the portfolio in `check.py` does, around PDR).
+
+The domains include the normalisation of py_trees' memory (a current child or a counter
+only while its node runs), which holds in every reachable state (`encode.domain_is_invariant`,
+checked by the tests on the examples and random missions), so induction starts from fewer
+spurious states.
 
 Before a proof is reported it is checked again from scratch with fresh solvers: the base
 case as one query (bad at some depth below k) and the step with the simple-path
@@ -29,11 +36,10 @@ constraints found. Anything undecided when `max_k` or the time limit is reached 
 from __future__ import annotations
 
 import time
-
-import z3
 from dataclasses import dataclass, field
 from typing import Callable
 
+import z3
 from pysmt.exceptions import SolverReturnedUnknownResultError
 from pysmt.fnode import FNode
 
