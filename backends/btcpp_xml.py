@@ -150,7 +150,7 @@ def emit(mission: Mission, options) -> dict[str, str]:
     source = options.source_name if options.source_name != "<input>" else mission.source
     tid = tree_id(mission)
     lines = ['<?xml version="1.0" encoding="UTF-8"?>']
-    lines += [f"<!-- {ln.replace('--', '- -')} -->" for ln in header_lines(source, TARGET)]
+    lines += [f"<!-- {ln.replace('--', '- -')} -->" for ln in header_lines(source, TARGET, mission.overridden_consts)]
     lines.append("<!-- Leaves take no ports: variables live on the blackboard under their own names. -->")
     lines.append(f'<root BTCPP_format="4" main_tree_to_execute={quoteattr(tid)}>')
     lines.append(f"  <BehaviorTree ID={quoteattr(tid)}>")

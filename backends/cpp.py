@@ -1240,7 +1240,7 @@ def emit(mission: Mission, options) -> dict[str, str]:
     source = options.source_name if options.source_name != "<input>" else mission.source
     unit = Unit(mission, options.extra.get("namespace"))
     m = mission
-    header = [f"// {ln}" for ln in header_lines(source, TARGET)]
+    header = [f"// {ln}" for ln in header_lines(source, TARGET, m.overridden_consts)]
     consts = []
     for c in m.consts:
         t = c.type

@@ -788,7 +788,7 @@ def emit(mission: Mission, options: EmitOptions | None = None) -> dict[str, str]
     options = options or EmitOptions(source_name=mission.source)
     source = options.source_name if options.source_name != "<input>" else mission.source
     package = options.extra.get("package") or package_name(mission, source)
-    header = [f"# {ln}" for ln in header_lines(source, TARGET)]
+    header = [f"# {ln}" for ln in header_lines(source, TARGET, mission.overridden_consts)]
     module = Module(mission)
     classes = [check_class(module, c) for c in mission.checks]
     classes += [action_class(module, a) for a in mission.actions]

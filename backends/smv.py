@@ -1378,7 +1378,7 @@ class _Translator:
     def render(self, inits, nexts, invars, trans, justice, specs_view, status_defines, may_fault) -> str:
         m = self.m
         stem = ascii_identifier(m.name or "mission")
-        head = [*header_lines(m.source, "smv"),
+        head = [*header_lines(m.source, "smv", m.overridden_consts),
                 "One transition is one tick; state k is observed after tick k (state 0: before",
                 "the first tick, every status invalid). See the backend's docstring for the encoding.",
                 f"Check it with a good BDD variable order: NuSMV -i {stem}.ord {stem}.smv"]

@@ -1,8 +1,9 @@
-"""Benchmarks of the bundled checker: BehaVerify's binary-tree family, a checklist family and
-the reference mission, optionally with NuSMV 2.5.4 side by side on the emitted SMV.
+"""Benchmarks of the bundled checker: BehaVerify's binary-tree family, a checklist family,
+the reference mission and the reference mission with its timers scaled, optionally with
+NuSMV 2.5.4 side by side on the emitted SMV.
 
     python benchmarks/checker.py                      # print the tables (markdown)
-    python benchmarks/checker.py --levels 1-10 --checklist 5,10,20,50
+    python benchmarks/checker.py --levels 1-10 --checklist 5,10,20,50 --timers 3:4:2,20:90:5
     python benchmarks/checker.py --nusmv --nusmv-levels 1-7 --nusmv-timeout 300 --nusmv-memory 8000
     python benchmarks/checker.py --write              # replace this script's section of RESULTS.md
 
@@ -147,6 +148,46 @@ def pipeline_table() -> list[str]:
     return rows
 
 
+#: (LOSS_TICKS, SEARCH_TICKS, MAX_REACQUISITIONS): the file's values first, the values its
+#: simulator binding flies last (examples/pipeline_inspection.sim.toml, [constants])
+PIPELINE_TIMERS = [(3, 4, 2), (5, 8, 2), (10, 15, 3), (10, 45, 4), (20, 45, 5), (20, 90, 5)]
+
+
+def pipeline_timers_table(scales: list[tuple[int, int, int]], nusmv: bool, timeout: float,
+                          memory_mb: int) -> list[str]:
+    """The reference mission with its timers scaled by `-D` (the same file, other bounds):
+    how the reachable space and the checkers' times grow with the bounds."""
+    path = HERE.parent / "examples" / "pipeline_inspection.bt"
+    rows = ["| LOSS, SEARCH, MAX_REACQ | states | explore s | all properties s | verdicts (proved/violated/other) "
+            "| peak RSS MB | NuSMV wall s | NuSMV agrees |", "|" + "---|" * 8]
+    for loss, search, reacq in scales:
+        consts = {"LOSS_TICKS": loss, "SEARCH_TICKS": search, "MAX_REACQUISITIONS": reacq}
+        m = bt_dsl.load(path, constants=consts)
+        t0 = time.monotonic()
+        report = verify(m)
+        total = time.monotonic() - t0
+        by = {r.name: r for r in report.results}
+        counts = [sum(r.verdict.value == v for r in report.results) for v in ("proved", "violated")]
+        other = len(report.results) - sum(counts)
+        ns_wall, agree = "-", "-"
+        if nusmv:
+            t = nusmv_times(m, timeout, memory_mb)
+            if "*" in t:
+                ns_wall, agree = t["*"], "-"
+            else:
+                ns_wall = t["*wall"]
+                verdicts = ("proved", "violated")
+                undecided = [n for n in by if n in t and not t[n].startswith(verdicts)]
+                differ = [n for n, r in by.items() if n in t and t[n].startswith(verdicts)
+                          and not t[n].startswith(r.verdict.value)]
+                agree = ("NO: " + ", ".join(differ) if differ else
+                         f"yes ({len(undecided)} undecided by NuSMV: {t[undecided[0]]})" if undecided else "yes")
+        rows.append(f"| {loss}, {search}, {reacq} | {by['range_ok'].states} | {by['range_ok'].time_s:.2f} | "
+                    f"{total:.2f} | {counts[0]}/{counts[1]}/{other} | {_rss_mb():.0f} | {ns_wall} | {agree} |")
+        print(rows[-1], file=sys.stderr)
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--levels", default="1-10")
@@ -156,6 +197,7 @@ def main(argv=None) -> int:
     ap.add_argument("--nusmv-levels", default="1-7", help="binary-tree levels to run NuSMV on")
     ap.add_argument("--nusmv-timeout", type=float, default=120.0)
     ap.add_argument("--nusmv-memory", type=int, default=8000, help="MB")
+    ap.add_argument("--timers", default="", help="pipeline timer scales LOSS:SEARCH:REACQ,... (default: a built-in list)")
     ap.add_argument("--write", action="store_true", help="update this section of RESULTS.md")
     ap.add_argument("--symbolic", action="store_true",
                     help="also run benchmarks/symbolic.py (the symbolic engines; its own RESULTS.md section)")
@@ -172,6 +214,14 @@ def main(argv=None) -> int:
            "### Checklist (n steps in a sequence with memory; all specs proved)", "",
            *checklist_table(_ranges(args.checklist)), "",
            "### Reference mission `examples/pipeline_inspection.bt`", "", *pipeline_table(), "",
+           "### The reference mission with its timers scaled (`-D`), NuSMV side by side", "",
+           "The same file, verified with `-D LOSS_TICKS=.. -D SEARCH_TICKS=.. -D MAX_REACQUISITIONS=..`; "
+           "the first row is the file's values, the last the values its simulator binding flies. "
+           "NuSMV 2.5.4 runs on the emitted SMV (wall: emit, NuSMV with its .ord order, replay of "
+           "every counterexample); `agrees`: the same verdict on every property.", "",
+           *pipeline_timers_table(PIPELINE_TIMERS if not args.timers else
+                                  [tuple(int(x) for x in t.split(":")) for t in args.timers.split(",")],
+                                  args.nusmv, args.nusmv_timeout, args.nusmv_memory), "",
            "### State-space scaling (grid: two counters, shallow tree) and the explicit engine's limit", "",
            *grid_table(_ranges(args.grid)), "",
            "Peak RSS is the process's, so it grows over the table. The rate (11,000-15,000 "

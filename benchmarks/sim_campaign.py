@@ -6,12 +6,16 @@ Runs the GENERATED py_trees code of the pipeline mission through its binding
 1. speed: one nominal mission (about 1.2 h simulated), best of ``--repeat``, real-time factor
    including the generated tree ticking at 1 Hz and the monitors; next to it, the plain-Python
    reference controller of tests/sim in the same session (the simulator alone);
-2. campaigns of ``--seeds`` seeds per preset (``--presets``) for both missions: the example
-   as written and the copy with simulator-sized timers (tests/sim/pipeline_inspection_tuned.bt):
-   detected / camera-inspected length (median, 5-95 %), safety events, monitor violations,
-   assumption breaks, and for ``low-battery`` whether the failsafe was seen in every run;
-3. a ``--big``-run campaign (default 100) of the tuned mission on ``--jobs`` processes
-   (default 2), with its wall time.
+2. campaigns of ``--seeds`` seeds per preset (``--presets``) of the ONE mission file with the
+   timers its binding flies (``[constants]``: LOSS_TICKS 20, SEARCH_TICKS 90,
+   MAX_REACQUISITIONS 5) and, on nominal and low-battery, with the file's own
+   verification-sized values (3, 4, 2): detected / camera-inspected length (median,
+   5-95 %), safety events, monitor violations, assumption breaks, and for ``low-battery``
+   whether the failsafe was seen in every run;
+3. a ``--big``-run campaign (default 100) of the flown mission on ``--jobs`` processes
+   (default 2), with its wall time;
+4. the flown values verified: the bundled checker on the mission with the binding's
+   constants (states, time, verdicts against the file's values).
 
     python benchmarks/sim_campaign.py [--seeds 20] [--big 100] [--jobs 2] [--append]
 
@@ -33,20 +37,24 @@ sys.path.insert(0, str(ROOT / "tests" / "sim"))
 
 from sim_reference_controller import ReferenceController  # noqa: E402
 
+import bt_dsl  # noqa: E402
 from bt_dsl import api  # noqa: E402
+from bt_dsl.sim.binding import binding_constants  # noqa: E402
 from bt_dsl.sim.mission import simulate_mission  # noqa: E402
 from bt_dsl.sim.runner import Simulation  # noqa: E402
 from bt_dsl.sim.world import generate_scenario  # noqa: E402
 
 EXAMPLE = ROOT / "examples" / "pipeline_inspection.bt"
-TUNED = ROOT / "tests" / "sim" / "pipeline_inspection_tuned.bt"
 BINDING = ROOT / "examples" / "pipeline_inspection.sim.toml"
-MISSIONS = {"example": EXAMPLE, "tuned": TUNED}
+#: constants of each configuration flown (None: the binding's [constants])
+CONFIGS = {"flown (binding)": None, "file values": bt_dsl.load(EXAMPLE).const_values}
+#: presets each configuration flies (the file's values only where they are compared)
+FILE_VALUE_PRESETS = ("nominal", "low-battery")
 
 
 def speed(repeat: int, seed: int) -> list[str]:
     scenario = generate_scenario("nominal", seed)
-    bound = api.bind(TUNED, BINDING)
+    bound = api.bind(EXAMPLE, BINDING)
     best = None
     ref = None
     # interleaved, best of each: the machine is shared, its load moves between runs
@@ -68,7 +76,7 @@ def speed(repeat: int, seed: int) -> list[str]:
     lines = [
         "| controller | simulated | wall (best of %d) | real-time factor |" % repeat,
         "|---|---|---|---|",
-        f"| generated py_trees mission (tuned copy) + binding + monitors, {ticks} ticks at 1 Hz "
+        f"| generated py_trees mission (binding's timers) + binding + monitors, {ticks} ticks at 1 Hz "
         f"| {sim_t:.0f} s | {wall:.2f} s | **{sim_t / wall:,.0f}x** |",
         f"| plain-Python reference controller (tests/sim) | {ref[1]:.0f} s | {ref[0]:.2f} s "
         f"| {ref[1] / ref[0]:,.0f}x |",
@@ -92,8 +100,11 @@ def campaigns(presets: list[str], seeds: int, jobs: int) -> list[str]:
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for preset in presets:
-        for name, path in MISSIONS.items():
-            rep = api.simulate_campaign(path, preset, BINDING, seeds=range(seeds), jobs=jobs, baseline=False)
+        for name, consts in CONFIGS.items():
+            if consts is not None and preset not in FILE_VALUE_PRESETS:
+                continue
+            rep = api.simulate_campaign(EXAMPLE, preset, BINDING, seeds=range(seeds), jobs=jobs, baseline=False,
+                                        constants=consts)
             r = rep.result
             s = r.summary
             fs = "-"
@@ -112,13 +123,13 @@ def campaigns(presets: list[str], seeds: int, jobs: int) -> list[str]:
 
 
 def big(runs: int, jobs: int) -> list[str]:
-    rep = api.simulate_campaign(TUNED, "nominal", BINDING, seeds=range(1000, 1000 + runs), jobs=jobs,
+    rep = api.simulate_campaign(EXAMPLE, "nominal", BINDING, seeds=range(1000, 1000 + runs), jobs=jobs,
                                 baseline=True)
     r = rep.result
     s = r.summary
     per_run = [x.wall_s for x in r.runs]
     lines = [
-        f"{runs} runs of the tuned mission on `nominal` (seeds 1000..{999 + runs}, lawnmower baseline "
+        f"{runs} runs of the flown mission on `nominal` (seeds 1000..{999 + runs}, lawnmower baseline "
         f"included) on {jobs} processes: **{rep.wall_s:.0f} s wall** "
         f"({sum(per_run) / len(per_run):.1f} s per run in a worker); {r.failures} crashed, {r.unsafe} unsafe, "
         f"{rep.runs_with_violations} with monitor violations, {rep.runs_with_assumption_violations} with "
@@ -127,6 +138,32 @@ def big(runs: int, jobs: int) -> list[str]:
     ]
     print("\n".join(lines), flush=True)
     return lines
+
+
+def verified() -> list[str]:
+    """The bundled checker on the mission with the binding's constants, next to the file's
+    values: what flies is what is proved."""
+    flown = binding_constants(BINDING)
+    rows = []
+    verdicts = {}
+    for name, consts in (("file values", None), ("flown (binding)", flown)):
+        t0 = time.perf_counter()
+        rep = api.verify(bt_dsl.load(EXAMPLE, constants=consts))
+        wall = time.perf_counter() - t0
+        verdicts[name] = {r.name: r.verdict.value for r in rep.results}
+        states = next((r.states for r in rep.results if r.states is not None), None)
+        rows.append(f"| {name} | {', '.join(f'{k}={v}' for k, v in (consts or {}).items()) or '3, 4, 2'} "
+                    f"| {states:,} | {wall:.1f} s | "
+                    f"{sum(v == 'proved' for v in verdicts[name].values())} proved, "
+                    f"{sum(v == 'violated' for v in verdicts[name].values())} violated |")
+        print(rows[-1], flush=True)
+    same = verdicts["file values"] == verdicts["flown (binding)"]
+    flags = " ".join(f"-D {k}={v}" for k, v in flown.items())
+    return ["`bt-compile verify examples/pipeline_inspection.bt " + flags + "` (the command `simulate` prints), "
+            "bundled engine (explicit-state):", "",
+            "| constants | values | reachable states | wall | verdicts |", "|---|---|---|---|---|", *rows, "",
+            "Every property has the same verdict with both sets of values." if same else
+            f"VERDICTS DIFFER: {verdicts}"]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -148,9 +185,9 @@ def main(argv: list[str] | None = None) -> int:
         f"`python benchmarks/sim_campaign.py --seeds {args.seeds} --big {args.big} --jobs {args.jobs}` "
         f"(Python {platform.python_version()}, {os.cpu_count()} cores shared with other work, load "
         f"average {load:.1f} at the start). Both missions run their generated py_trees code through "
-        "`examples/pipeline_inspection.sim.toml`; `example` is `examples/pipeline_inspection.bt` as "
-        "written, `tuned` is `tests/sim/pipeline_inspection_tuned.bt` (LOSS_TICKS 20, SEARCH_TICKS 90, "
-        "MAX_REACQUISITIONS 5, Surface ignores a completion in its first tick). Values: median [5 %, 95 %].",
+        "`examples/pipeline_inspection.sim.toml`, from the one file `examples/pipeline_inspection.bt`: "
+        "`flown` with the binding's `[constants]` (LOSS_TICKS 20, SEARCH_TICKS 90, MAX_REACQUISITIONS 5), "
+        "`file values` with the file's (3, 4, 2). Values: median [5 %, 95 %].",
         "",
         "### Speed (nominal, seed %d)" % args.speed_seed,
         "",
@@ -161,6 +198,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.big:
         out += ["", f"### A {args.big}-run campaign", ""]
         out += big(args.big, args.jobs)
+    out += ["", "### The flown values, verified", ""]
+    out += verified()
     out += ["", f"(total {time.perf_counter() - t0:.0f} s)", ""]
     if args.append:
         with open(ROOT / "benchmarks" / "RESULTS.md", "a", encoding="utf-8") as f:

@@ -11,6 +11,8 @@
 from __future__ import annotations
 
 import os
+from dataclasses import replace
+from collections.abc import Mapping  # noqa: F401 - named in the Constants alias
 from pathlib import Path
 
 from bt_dsl.errors import BtError, Diagnostic, Span
@@ -58,16 +60,79 @@ def _text_and_name(source: Source, name: str | None) -> tuple[str, str]:
     return read_source(source), name or source
 
 
-def analyse_source(source: Source, name: str | None = None) -> tuple[Mission | None, list[Diagnostic], str]:
-    """Parse and check; returns (mission or None when there are errors, diagnostics, text)."""
+#: compile-time constant values: {name: value}, a value being an int, a bool or .bt text
+#: (`20`, `true`, `Phase.search`, `2 * OTHER`)
+Constants = "Mapping[str, int | bool | str] | None"
+
+
+def parse_constants(options: "list[str] | tuple[str, ...]", where: str = "-D") -> dict[str, str]:
+    """`NAME=VALUE` strings (the CLI's `-D`) as a dict; raises `BtError` (E153) for one
+    without `=` or a name."""
+    out: dict[str, str] = {}
+    for opt in options:
+        name, sep, value = opt.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise BtError([Diagnostic("E153", f"{where} {opt}: expected NAME=VALUE", Span(file=where),
+                                      "e.g. -D LOSS_TICKS=20 (repeat -D for several constants)")])
+        out[name.strip()] = value.strip()
+    return out
+
+
+def _overrides(constants, path: str) -> dict:
+    """Each compile-time constant value parsed as a .bt expression (the frontend's own
+    grammar, so `-D` accepts exactly what a `const` declaration does)."""
+    from bt_dsl.passes import ConstOverride
+
+    out, diags = {}, []
+    for name, value in (constants or {}).items():
+        text = str(value).lower() if isinstance(value, bool) else str(value)
+        option = f"-D {name}={text}"
+        try:
+            built = build(f"const {name} = {text}", option)
+        except BtError as exc:
+            first = exc.diagnostics[0].message.split(": expected")[0] if exc.diagnostics else "no value"
+            diags.append(Diagnostic("E153", f"{option}: not a constant expression ({first})", Span(file=path),
+                                    "a value is an integer, true/false, an enum member or a "
+                                    "constant expression"))
+            continue
+        if len(built.consts) != 1 or built.consts[0].name != name or built.tree is not None:
+            diags.append(Diagnostic("E153", f"{option}: not a constant name and value", Span(file=path),
+                                    "write -D NAME=VALUE"))
+            continue
+        out[name] = ConstOverride(built.consts[0].expr, option)
+    if diags:
+        raise BtError(diags)
+    return out
+
+
+def _blame_overrides(diags: list[Diagnostic], overrides: dict) -> list[Diagnostic]:
+    """An error the `-D` values cause shows in the file, where the file is fine: say which
+    values were set."""
+    given = ", ".join(o.option for o in overrides.values())
+    out = []
+    for d in diags:
+        if d.is_error and d.code not in ("E152", "E153"):
+            hint = f"{d.hint}; " if d.hint else ""
+            d = replace(d, hint=f"{hint}this check used the values set with {given}")
+        out.append(d)
+    return out
+
+
+def analyse_source(source: Source, name: str | None = None,
+                   constants: Constants = None) -> tuple[Mission | None, list[Diagnostic], str]:
+    """Parse and check; returns (mission or None when there are errors, diagnostics, text).
+    `constants` replaces the values of the named `const`s (as `-D NAME=VALUE` does)."""
     text = ""
     try:
         text, name = _text_and_name(source, name)
         built = build(text, name)
+        overrides = _overrides(constants, name)
     except BtError as exc:
         return None, exc.diagnostics, text
     try:
-        mission, diags = analyse(built)
+        mission, diags = analyse(built, overrides)
+        if overrides and any(d.is_error for d in diags):
+            diags = _blame_overrides(diags, overrides)
     except RecursionError:
         return None, [too_deep(text, name)], text
     if any(d.is_error for d in diags):
@@ -75,17 +140,21 @@ def analyse_source(source: Source, name: str | None = None) -> tuple[Mission | N
     return mission, diags, text
 
 
-def load(source: Source, name: str | None = None) -> Mission:
-    """A checked mission from a `.bt` path or text; raises `BtError` with every error found."""
-    mission, diags, text = analyse_source(source, name)
+def load(source: Source, name: str | None = None, constants: Constants = None) -> Mission:
+    """A checked mission from a `.bt` path or text; raises `BtError` with every error found.
+
+    `constants` gives named `const`s other values ({"LOSS_TICKS": 20}), as `-D` does: one
+    file can be verified at the small bounds a model checker likes and flown with field
+    values, and the generated code and reports say which values were set."""
+    mission, diags, text = analyse_source(source, name, constants)
     if mission is None:
         raise BtError([d for d in diags if d.is_error], text)
     return mission
 
 
-def check(source: Source, name: str | None = None) -> list[Diagnostic]:
+def check(source: Source, name: str | None = None, constants: Constants = None) -> list[Diagnostic]:
     """Every diagnostic (errors and warnings) for a `.bt` path or text, sorted by position."""
-    return analyse_source(source, name)[1]
+    return analyse_source(source, name, constants)[1]
 
 
 def format(source: Source, name: str | None = None) -> str:  # noqa: A001 - the API's word
@@ -98,6 +167,20 @@ def format(source: Source, name: str | None = None) -> str:  # noqa: A001 - the 
         raise BtError([too_deep(text, name)], text) from None
 
 
+def _mission(source: "Source | Mission", constants: Constants = None) -> Mission:
+    """The checked mission of a path, a text or a `Mission`; `constants` only apply when
+    loading (a loaded mission's types were computed from its constants' values)."""
+    if not isinstance(source, Mission):
+        return load(source, constants=constants)
+    if constants:
+        have = source.const_values
+        differ = {k: v for k, v in constants.items() if str(have.get(k)).lower() != str(v).lower()}
+        if differ:
+            raise ValueError(f"constants {differ} apply when a mission is loaded: pass the path, "
+                             "or load(path, constants=...)")
+    return source
+
+
 def summary(m: Mission) -> dict[str, int]:
     return {
         "nodes": len(m.nodes),
@@ -107,7 +190,8 @@ def summary(m: Mission) -> dict[str, int]:
 
 
 def run(source: "Source | Mission", ticks: int | None = None, seed: int | None = 0,
-        inputs: "str | os.PathLike | list | None" = None, strict: bool = False):
+        inputs: "str | os.PathLike | list | None" = None, strict: bool = False,
+        constants: Constants = None):
     """Run a mission in the reference interpreter; returns a `bt_dsl.interp.Trace`.
 
     Nondeterminism is resolved by `inputs` (an input trace: a path, or its lines) when given,
@@ -118,7 +202,7 @@ def run(source: "Source | Mission", ticks: int | None = None, seed: int | None =
     """
     from bt_dsl import interp
 
-    mission = source if isinstance(source, Mission) else load(source)
+    mission = _mission(source, constants)
     if inputs is not None:
         if isinstance(inputs, (str, os.PathLike)) and not (isinstance(inputs, str) and "\n" in inputs):
             chooser = interp.TraceChooser.from_file(inputs, strict=strict)
@@ -136,19 +220,20 @@ BUNDLED_ENGINES = ("bundled", "explicit", "bmc")
 EXTERNAL_ENGINES = ("nusmv", "nuxmv")
 
 
-def emit(source: "Source | Mission", target: str, **extra) -> dict[str, str]:
+def emit(source: "Source | Mission", target: str, constants: Constants = None, **extra) -> dict[str, str]:
     """Generated files for `target` (`smv`, `py_trees`, `cpp`, ...): {relative path: text}.
 
     `extra` holds backend-specific settings (e.g. `observe="all"` for `smv`).
     """
     from bt_dsl.backends import EmitOptions, backend
 
-    mission = source if isinstance(source, Mission) else load(source)
+    mission = _mission(source, constants)
     return backend(target).emit(mission, EmitOptions(source_name=mission.source, extra=dict(extra)))
 
 
 def verify(source: "Source | Mission", engine: str = "bundled", bound: int | None = None,
-           only: "list[str] | None" = None, timeout: float | None = None, **kw):
+           only: "list[str] | None" = None, timeout: float | None = None,
+           constants: Constants = None, **kw):
     """Check the mission's specs; returns a `bt_dsl.verify.result.VerifyReport`.
 
     `engine`: `bundled` (the bundled checker picks per property), `explicit`, `bmc`, or an
@@ -156,7 +241,7 @@ def verify(source: "Source | Mission", engine: str = "bundled", bound: int | Non
     `only` restricts to the named specs. Raises `bt_dsl.verify.external.EngineNotFound`
     when the engine is not installed.
     """
-    mission = source if isinstance(source, Mission) else load(source)
+    mission = _mission(source, constants)
     if engine in EXTERNAL_ENGINES:
         from bt_dsl.verify.external import verify_external
 
@@ -181,22 +266,35 @@ def verify(source: "Source | Mission", engine: str = "bundled", bound: int | Non
 SIM_PRESETS = ("nominal", "buried-gaps", "strong-current", "low-battery", "restricted-zone")
 
 
-def bind(source: "Source | Mission", binding=None, params=None):
+def bind(source: "Source | Mission", binding=None, params=None, constants: Constants = None):
     """The mission bound to the simulator: a `bt_dsl.sim.mission.BoundMission` (picklable).
 
     `binding`: a path to the TOML binding, a `bt_dsl.sim.binding.Binding`, or None for
     `<mission>.sim.toml` next to the `.bt` file. Raises `BtError` (codes S1xx, positioned in
     the binding file) when the binding does not fit the mission.
     """
-    from bt_dsl.sim.binding import Binding, default_binding_path, load_binding
+    from bt_dsl.sim.binding import Binding, binding_constants, default_binding_path, load_binding
     from bt_dsl.sim.mission import BoundMission
 
-    mission = source if isinstance(source, Mission) else load(source)
     if isinstance(binding, Binding):
-        b = binding
+        path, flown = None, dict(binding.constants)
     else:
-        path = binding if binding is not None else default_binding_path(mission.source)
-        b = load_binding(path, mission)
+        where = source.source if isinstance(source, Mission) else _text_and_name(source, None)[1]
+        path = binding if binding is not None else default_binding_path(where)
+        flown = binding_constants(path)
+    flown.update(constants or {})  # -D on the command line wins over the binding
+    if isinstance(source, Mission):
+        mission = source
+        have = {k: str(v).lower() for k, v in mission.const_values.items()}
+        differ = [f"{k} = {v}" for k, v in flown.items() if k in have and have[k] != str(v).lower()]
+        if differ:
+            raise BtError([Diagnostic("S112", f"the binding flies the mission with {', '.join(differ)}, but "
+                                      "this mission was loaded with other values", Span(file=str(path or "")),
+                                      "load it with those constants (bt_dsl.load(path, constants=...)) "
+                                      "or pass the .bt path")])
+    else:
+        mission = load(source, constants=flown)
+    b = binding if isinstance(binding, Binding) else load_binding(path, mission)
     return BoundMission.create(mission, b, params)
 
 
@@ -221,8 +319,20 @@ def sim_scenario(spec, seed: int = 0):
                                   Span(file=str(p)), "see 'Scenario files' in docs/simulator.md")]) from None
 
 
+def _bound(source, binding, params, constants):
+    """`source` bound to the simulator (a `BoundMission` is used as it is)."""
+    from bt_dsl.sim.mission import BoundMission
+
+    if isinstance(source, BoundMission):
+        if binding is not None or params is not None or constants:
+            raise ValueError("a BoundMission is already bound: pass binding, params and constants to bind()")
+        return source
+    return bind(source, binding, params, constants)
+
+
 def simulate(source: "Source | Mission", scenario="nominal", binding=None, seed: int = 0,
-             duration: float | None = None, params=None, baseline: bool = True):
+             duration: float | None = None, params=None, baseline: bool = True,
+             constants: Constants = None):
     """Run the mission's generated py_trees code on the simulated vehicle once.
 
     Returns a `bt_dsl.sim.mission.SimulationRun`: `.log` (RunLog, JSON lines), `.metrics`
@@ -233,13 +343,14 @@ def simulate(source: "Source | Mission", scenario="nominal", binding=None, seed:
     """
     from bt_dsl.sim.mission import simulate_mission
 
-    bound = bind(source, binding, params)
+    bound = _bound(source, binding, params, constants)
     return simulate_mission(bound, sim_scenario(scenario, seed), seed, duration, baseline)
 
 
 def simulate_campaign(source: "Source | Mission", scenario="nominal", binding=None,
                       seeds=range(20), jobs: int = 2, executor=None, progress=None,
-                      duration: float | None = None, params=None, baseline: bool = True):
+                      duration: float | None = None, params=None, baseline: bool = True,
+                      constants: Constants = None):
     """Monte-Carlo runs of the mission over `seeds` in parallel (`jobs` processes, or any
     `concurrent.futures.Executor`); returns a `bt_dsl.sim.mission.CampaignReport`
     (median and 5-95 % of each metric, failures, monitor verdicts per run).
@@ -249,7 +360,7 @@ def simulate_campaign(source: "Source | Mission", scenario="nominal", binding=No
     from bt_dsl.sim.mission import CampaignReport, FixedScenario, campaign
     from bt_dsl.sim.world import PRESETS, ScenarioParams
 
-    bound = bind(source, binding, params)
+    bound = _bound(source, binding, params, constants)
     if isinstance(scenario, (ScenarioParams,)) or (isinstance(scenario, str) and scenario in PRESETS):
         spec, name = scenario, scenario if isinstance(scenario, str) else "custom"
     else:
@@ -260,4 +371,4 @@ def simulate_campaign(source: "Source | Mission", scenario="nominal", binding=No
     result = campaign(bound, spec, seeds, executor=executor, jobs=jobs, progress=progress,
                       baseline=baseline, max_time=duration)
     return CampaignReport(result, bound.mission.name, name, tuple(seeds), jobs,
-                          _time.perf_counter() - t0)
+                          _time.perf_counter() - t0, bound.constants_json())

@@ -51,6 +51,37 @@ def report_bt_error(exc: BtError) -> int:
     return EXIT_INPUT
 
 
+def add_constants_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("-D", "--const", dest="constants", action="append", default=[], metavar="NAME=VALUE",
+                   help="give the mission's constant NAME the value VALUE instead of the file's "
+                        "(repeatable), e.g. -D LOSS_TICKS=20; generated code and reports name it")
+
+
+def constants_of(args) -> dict[str, str]:
+    """The `-D NAME=VALUE` options as {name: value} (BtError E153 for a malformed one)."""
+    from bt_dsl.api import parse_constants
+
+    return parse_constants(getattr(args, "constants", None) or [])
+
+
+def constants_note(mission, file: str) -> str | None:
+    """One line naming the constants set at compile time, or None."""
+    over = mission.overridden_consts
+    if not over:
+        return None
+    given = ", ".join(f"{c.name} = {_text(c.value)} (file: {_text(c.file_value)})" for c in over)
+    return f"constants set: {given}"
+
+
+def constants_json(mission) -> dict:
+    """{name: {"value", "file"}} of the constants set at compile time (in JSON outputs)."""
+    return {c.name: {"value": c.value, "file": c.file_value} for c in mission.overridden_consts}
+
+
+def _text(v) -> str:
+    return str(v).lower() if isinstance(v, bool) else str(v)
+
+
 def make_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="bt-compile",

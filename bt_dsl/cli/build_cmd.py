@@ -17,7 +17,8 @@ from pathlib import Path
 
 from bt_dsl import api
 from bt_dsl.backends import TARGETS
-from bt_dsl.cli import EXIT_INPUT, EXIT_OK, EXIT_UNKNOWN, print_diagnostics
+from bt_dsl.cli import (EXIT_INPUT, EXIT_OK, EXIT_UNKNOWN, add_constants_option, constants_json, constants_note,
+                        constants_of, print_diagnostics)
 from bt_dsl.cli.verify_cmd import render_report, write_traces
 from bt_dsl.errors import BtError
 from bt_dsl.verify.result import Verdict
@@ -29,6 +30,7 @@ def add_parser(sub):
         description="Check the mission, verify every property with the bundled checker, and "
                     "emit every backend target into DIR; print one summary.")
     p.add_argument("file", metavar="FILE")
+    add_constants_option(p)
     p.add_argument("-o", "--output", metavar="DIR", default="build", help="output folder (default: build)")
     p.add_argument("--engine", default="bundled", help="verification engine (default: bundled)")
     p.add_argument("--timeout", type=float, metavar="S", help="verification time limit per property")
@@ -43,18 +45,21 @@ def add_parser(sub):
 
 def run(args) -> int:
     t0 = time.perf_counter()
-    mission, diags, text = api.analyse_source(args.file)
+    mission, diags, text = api.analyse_source(args.file, constants=constants_of(args))
     print_diagnostics(diags, text)
     if mission is None:
         print(f"{args.file}: check failed; nothing verified or emitted", file=sys.stderr)
         return EXIT_INPUT
     s = api.summary(mission)
     print(f"check   ok: {s['nodes']} nodes, {s['variables']} variables, {s['specs']} specs")
+    note = constants_note(mission, args.file)
+    if note:
+        print(f"        {note}")
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
 
     report = api.verify(mission, engine=args.engine, timeout=args.timeout)
-    (out / "verify.json").write_text(json.dumps(report.to_json(), indent=2) + "\n", encoding="utf-8")
+    (out / "verify.json").write_text(json.dumps({**report.to_json(), "constants": constants_json(mission)}, indent=2) + "\n", encoding="utf-8")
     write_traces(report, out / "traces")
     expected = set(args.expect_violated)
     unknown_names = expected - {r.name for r in report.results}
@@ -69,7 +74,7 @@ def run(args) -> int:
         if r.name in expected and r.verdict is not Verdict.VIOLATED:
             surprises.append(f"{r.name} was expected to be violated but is {r.verdict.value}")
     if args.verbose:
-        print(render_report(report, args.file))
+        print(render_report(report, args.file, mission))
     else:
         for r in report.results:
             note = " (expected)" if r.name in expected and r.verdict is Verdict.VIOLATED else ""

@@ -6,13 +6,14 @@ import json
 import sys
 
 from bt_dsl import api
-from bt_dsl.cli import EXIT_INPUT, EXIT_OK, print_diagnostics
+from bt_dsl.cli import EXIT_INPUT, EXIT_OK, add_constants_option, constants_json, constants_note, constants_of, print_diagnostics
 
 
 def add_parser(sub):
     p = sub.add_parser("check", help="check that missions are well formed",
                        description="Parse and check .bt files; print all diagnostics, sorted by position.")
     p.add_argument("files", nargs="+", metavar="FILE")
+    add_constants_option(p)
     p.add_argument("--format", choices=("text", "json"), default="text")
     p.add_argument("--werror", action="store_true", help="treat warnings as errors")
     return p
@@ -21,8 +22,9 @@ def add_parser(sub):
 def run(args) -> int:
     status = EXIT_OK
     report = []
+    constants = constants_of(args)
     for f in args.files:
-        mission, diags, text = api.analyse_source(f)
+        mission, diags, text = api.analyse_source(f, constants=constants)
         errors = [d for d in diags if d.is_error or args.werror]
         if errors:
             status = EXIT_INPUT
@@ -31,6 +33,7 @@ def run(args) -> int:
                      "diagnostics": [_diag_json(d) for d in diags]}
             if mission is not None:
                 entry["summary"] = api.summary(mission)
+                entry["constants"] = constants_json(mission)
             report.append(entry)
             continue
         print_diagnostics(diags, text)
@@ -39,6 +42,9 @@ def run(args) -> int:
         if mission is not None:
             s = api.summary(mission)
             print(f"{f}: ok: {s['nodes']} nodes, {s['variables']} variables, {s['specs']} specs{wtext}")
+            note = constants_note(mission, f)
+            if note:
+                print(f"{f}: {note}")
         else:
             n = sum(1 for d in diags if d.is_error)
             print(f"{f}: {n} error{'s' if n != 1 else ''}{wtext}", file=sys.stderr)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from bt_dsl import api
 from bt_dsl.backends import TARGETS
-from bt_dsl.cli import EXIT_INPUT, EXIT_OK
+from bt_dsl.cli import EXIT_INPUT, EXIT_OK, add_constants_option, constants_of
 
 
 def add_parser(sub):
@@ -18,6 +18,7 @@ def add_parser(sub):
     p.add_argument("target", metavar="TARGET", choices=sorted(TARGETS),
                    help=f"one of {', '.join(sorted(TARGETS))}")
     p.add_argument("file", metavar="FILE")
+    add_constants_option(p)
     p.add_argument("-o", "--output", metavar="DIR", default=".",
                    help="directory for the generated files (created if needed; default: .)")
     p.add_argument("-O", "--option", action="append", default=[], metavar="KEY=VALUE",
@@ -34,7 +35,7 @@ def run(args) -> int:
             print(f"bt-compile emit: error: -O expects KEY=VALUE, not '{opt}'", file=sys.stderr)
             return EXIT_INPUT
         extra[key] = value
-    files = api.emit(args.file, args.target, **extra)
+    files = api.emit(args.file, args.target, constants=constants_of(args), **extra)
     if args.stdout:
         for name, text in files.items():
             if len(files) > 1:

@@ -18,7 +18,7 @@ import sys
 import time
 
 from bt_dsl import api
-from bt_dsl.cli import EXIT_INPUT, EXIT_INTERNAL, EXIT_OK
+from bt_dsl.cli import EXIT_INPUT, EXIT_INTERNAL, EXIT_OK, add_constants_option, constants_json, constants_of
 
 
 def add_parser(sub):
@@ -29,6 +29,7 @@ def add_parser(sub):
                     "monitors of its specs and assumptions. One run: metrics, monitors, "
                     "plot, log. --runs N: a Monte-Carlo campaign with a summary table.")
     p.add_argument("file", metavar="FILE")
+    add_constants_option(p)
     p.add_argument("--scenario", default="nominal", metavar="FILE|PRESET",
                    help=f"a scenario file (.toml, .json) or a preset: {', '.join(api.SIM_PRESETS)} "
                         "(default nominal)")
@@ -61,17 +62,18 @@ def run(args) -> int:
         return _error("--duration must be > 0")
     if args.runs is not None and (args.plot or args.log):
         return _error("--plot and --log are for one run; drop --runs (pick the run with --seed)")
-    mission = api.load(args.file)
+    # the binding's [constants] and -D (which wins) give the values the mission flies with
+    bound = api.bind(args.file, args.binding, constants=constants_of(args))
     if args.runs is None:
-        return _one(args, mission)
-    return _campaign(args, mission)
+        return _one(args, bound)
+    return _campaign(args, bound)
 
 
 # ---------------------------------------------------------------- one run
 
 
-def _one(args, mission) -> int:
-    run = api.simulate(mission, args.scenario, args.binding, seed=args.seed, duration=args.duration,
+def _one(args, bound) -> int:
+    run = api.simulate(bound, args.scenario, seed=args.seed, duration=args.duration,
                        baseline=not args.no_baseline)
     outputs = {}
     try:
@@ -149,6 +151,24 @@ def _table(rows: list[tuple[str, ...]], header: tuple[str, ...] | None = None) -
     return "\n".join(out)
 
 
+def flown_lines(mission, file: str) -> list[str]:
+    """The constants flown with other values than the file's, and the command that
+    verifies the model with exactly those values (what flies is what was checked)."""
+    return _flown_from_json(constants_json(mission), file)
+
+
+def _flown_from_json(constants: dict, file: str) -> list[str]:
+    if not constants:
+        return []
+
+    def text(v):
+        return str(v).lower() if isinstance(v, bool) else str(v)
+
+    given = ", ".join(f"{k} = {text(c['value'])} (file: {text(c['file'])})" for k, c in constants.items())
+    flags = " ".join(f"-D {k}={text(c['value'])}" for k, c in constants.items())
+    return [f"constants set: {given}", f"  verified by: bt-compile verify {file} {flags}"]
+
+
 def render_run(run, file: str) -> str:
     m = run.metrics
     sim_t = run.log.ticks[-1]["t"] if run.log.ticks else 0.0
@@ -158,6 +178,7 @@ def render_run(run, file: str) -> str:
         f"{run.wall_s:.2f} s ({factor:.0f}x real time), {run.run_metrics['ticks']} ticks of "
         f"{run.bound.params.runner.tick_period:g} s",
         f"binding {run.bound.binding.source}; generated code {run.bound.package.name}",
+        *flown_lines(run.bound.mission, file),
         "",
         _table(metric_rows(m, run.run_metrics), ("metric", "value")),
         "",
@@ -264,9 +285,9 @@ class Progress:
         self.stream.flush()
 
 
-def _campaign(args, mission) -> int:
+def _campaign(args, bound) -> int:
     seeds = range(args.seed, args.seed + args.runs)
-    report = api.simulate_campaign(mission, args.scenario, args.binding, seeds, jobs=args.jobs,
+    report = api.simulate_campaign(bound, args.scenario, None, seeds, jobs=args.jobs,
                                    progress=Progress(args.runs), duration=args.duration,
                                    baseline=not args.no_baseline)
     if args.format == "json":
@@ -293,6 +314,7 @@ def render_campaign(report, file: str) -> str:
     lines = [
         f"{file} in scenario {report.scenario}: {n} runs (seeds {report.seeds[0]}..{report.seeds[-1]}) "
         f"in {report.wall_s:.1f} s on {report.jobs} process(es)",
+        *_flown_from_json(report.constants, file),
         "",
         _table(rows, ("metric", "median", "5 %", "95 %", "runs")),
         "",

@@ -16,8 +16,10 @@ from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 from bt_dsl import api
-from bt_dsl.cli import EXIT_INPUT, EXIT_INTERNAL
+from bt_dsl.cli import EXIT_INPUT, EXIT_INTERNAL, add_constants_option, constants_json, constants_note, constants_of
 from bt_dsl.cli.run_cmd import render_table
+from bt_dsl.model.printer import expr as print_expr
+from bt_dsl.verify import atoms as A
 
 
 def add_parser(sub):
@@ -26,6 +28,7 @@ def add_parser(sub):
         description="Check every invariant, LTL and CTL spec of a mission (and the built-in "
                     "range_ok) and print one line per property, then the counterexamples.")
     p.add_argument("file", metavar="FILE")
+    add_constants_option(p)
     p.add_argument("--engine", default="bundled", choices=(*api.BUNDLED_ENGINES, *api.EXTERNAL_ENGINES),
                    help="bundled (default), explicit, bmc, or an external engine nusmv / nuxmv")
     p.add_argument("--bound", type=int, metavar="K", help="bounded model checking up to K ticks")
@@ -45,7 +48,7 @@ def run(args) -> int:
     if args.bound is not None and args.bound < 0:
         print("bt-compile verify: error: --bound must be >= 0", file=sys.stderr)
         return EXIT_INPUT
-    mission = api.load(args.file)
+    mission = api.load(args.file, constants=constants_of(args))
     try:
         report = api.verify(mission, engine=args.engine, bound=args.bound, only=args.only,
                             timeout=args.timeout)
@@ -59,9 +62,12 @@ def run(args) -> int:
         print(f"bt-compile verify: error: {exc.args[0]}", file=sys.stderr)
         return EXIT_INPUT
     if args.format == "json":
-        print(json.dumps(report.to_json(), indent=2))
+        print(json.dumps({**report.to_json(), "constants": constants_json(mission)}, indent=2))
     else:
-        print(render_report(report, args.file))
+        note = constants_note(mission, args.file)
+        if note:
+            print(f"{args.file}: {note}")
+        print(render_report(report, args.file, mission))
     if args.trace_dir:
         try:
             write_traces(report, Path(args.trace_dir))
@@ -82,7 +88,12 @@ def run(args) -> int:
     return report.exit_code
 
 
-def render_report(report, file: str) -> str:
+RANGE_MARKED = "> in the margin: the variable assigned out of its range in the next tick"
+
+
+def render_report(report, file: str, mission=None) -> str:
+    """The text report; with `mission`, each counterexample table also shows the spec's
+    atoms and marks what the formula mentions (`render_table`)."""
     rows = [("property", "kind", "verdict", "method", "k", "time")]
     for r in report.results:
         k = "" if r.bound is None else str(r.bound)
@@ -108,11 +119,31 @@ def render_report(report, file: str) -> str:
         if cex.loop_start is not None:
             how += f", then back to tick {cex.loop_start} forever"
         out += ["", f"counterexample for {r.name} ({r.kind}, {r.source}): {how}"]
+        spec = None if mission is None else next((s for s in mission.specs if s.name == r.name), None)
+        if spec is not None:
+            out.append(f"  formula: {print_expr(spec.formula)}")
         if r.reason:
             out.append(f"  {r.reason}")
         if cex.ticks:
-            out.append(render_table(_Ticks(cex.ticks)))
+            out.append(_cex_table(mission, spec, r, cex))
     return "\n".join(out)
+
+
+def _cex_table(mission, spec, r, cex) -> str:
+    """The counterexample's table; for a spec, with its atoms (when the replay reproduces
+    the counterexample) and its mentions marked; for range_ok, the faulting variable."""
+    extra: dict = {"loop_start": cex.loop_start}
+    if spec is not None:
+        seen = A.mentions(spec)
+        extra.update(marked_vars=seen.variables, marked_nodes=seen.nodes)
+        values = A.atom_values(mission, spec, cex)
+        if values is not None:
+            extra["atoms"] = [(A.atom_text(a), v) for a, v in zip(A.spec_atoms(spec), values)]
+    elif mission is not None and r.name == "range_ok":
+        var = A.faulting_variable(mission, cex)
+        if var is not None:
+            extra.update(marked_vars=frozenset({var}), marked_legend=RANGE_MARKED)
+    return render_table(_Ticks(cex.ticks), **extra)
 
 
 class _Ticks:

@@ -24,6 +24,8 @@ class ConstDecl:
     expr: Expr
     value: int | bool | str = 0
     type: Type | None = None
+    #: set when the value was given at compile time (`-D NAME=VALUE`): the file's value
+    file_value: int | bool | str | None = None
     doc: str = field(default="", compare=False)
     span: Span = field(default=NO_SPAN, compare=False)
 
@@ -182,6 +184,11 @@ class Mission:
     @cached_property
     def const_values(self) -> dict[str, int | bool | str]:
         return {c.name: c.value for c in self.consts}
+
+    @cached_property
+    def overridden_consts(self) -> tuple[ConstDecl, ...]:
+        """The constants whose value was set at compile time (`-D`), in declaration order."""
+        return tuple(c for c in self.consts if c.file_value is not None)
 
     @cached_property
     def enum_types(self) -> dict[str, EnumDecl]:

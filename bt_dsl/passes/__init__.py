@@ -10,11 +10,16 @@ from bt_dsl.errors import Diagnostic
 from bt_dsl.model import Mission
 from bt_dsl.passes.expand import expand
 from bt_dsl.passes.lint import lint
-from bt_dsl.passes.resolve import Resolver
+from bt_dsl.passes.resolve import ConstOverride, Resolver
+
+__all__ = ["ConstOverride", "analyse"]
 
 
-def analyse(mission: Mission) -> tuple[Mission, list[Diagnostic]]:
-    resolver = Resolver(mission)
+def analyse(mission: Mission,
+            overrides: dict[str, ConstOverride] | None = None) -> tuple[Mission, list[Diagnostic]]:
+    """Resolve, expand and lint a built mission; `overrides`: constants' values given at
+    compile time (`-D NAME=VALUE`), which replace the file's before anything reads them."""
+    resolver = Resolver(mission, overrides)
     resolved = resolver.run()
     expanded, used = expand(resolved, resolver)
     diags = list(resolver.diags)

@@ -125,8 +125,9 @@ def _interval(op: BinOp, a: IntType, b: IntType) -> IntType:
 
 
 class Resolver:
-    def __init__(self, mission: Mission):
+    def __init__(self, mission: Mission, overrides: "dict[str, ConstOverride] | None" = None):
         self.m = mission
+        self.overrides = dict(overrides or {})
         self.diags: list[Diagnostic] = []
         self.consts: dict[str, ConstDecl] = {}
         self.enums: dict[str, EnumType] = {}
@@ -166,6 +167,7 @@ class Resolver:
                     owners.append(e.name)
             self.enums.setdefault(e.name, EnumType(e.name, tuple(dict.fromkeys(e.members)), span=e.span))
         consts = tuple(self.resolve_const(c) for c in m.consts)
+        self.check_overrides_used()
         for e in m.enums:
             self.declare(e.name, e.span, "enum")
         bb = tuple(self.resolve_var(v) for v in m.blackboard)
@@ -204,12 +206,50 @@ class Resolver:
         value = self.const_value(expr)
         if value is None:
             value = 0
+        file_value = None
+        if c.name in self.overrides:
+            given = self.resolve_override(c, t, value)
+            if given is not None:
+                file_value, (expr, t, value) = value, given
         if isinstance(t, IntType):
             t = IntType(int(value), int(value))
-        decl = replace(c, expr=expr, value=value, type=t)
+        decl = replace(c, expr=expr, value=value, type=t, file_value=file_value)
         if self.declare(c.name, c.span, "constant"):
             self.consts[c.name] = decl
         return decl
+
+    def resolve_override(self, c: ConstDecl, file_type: Type, file_value):
+        """The compile-time value of `c` (`-D NAME=VALUE`): (expr, type, value), or None
+        after an error. The value must have the kind of the file's (an int for an int, a
+        member of the same enum, ...): the rest of the mission was written for that kind."""
+        o = self.overrides[c.name]
+        before = len(self.diags)
+        expr, t = self.expr(o.expr, Scope_(Ctx.CONST))
+        value = self.const_value(expr)
+        if len(self.diags) > before or value is None:
+            for d in self.diags[before:]:  # positioned in the -D text: say so, at the constant
+                self.diags[self.diags.index(d)] = Diagnostic(
+                    "E153", f"{o.option}: {d.message}", c.span,
+                    f"a value is an integer, true/false, an enum member or an expression of the "
+                    f"constants declared before {c.name}")
+            if len(self.diags) == before:
+                self.error("E153", f"{o.option}: not a constant value", c.span,
+                           "use literals and 'const' names only")
+            return None
+        if _kind_of(t) != _kind_of(file_type):
+            self.error("E153", f"{o.option}: '{c.name}' is {_kind_of(file_type)} in the file "
+                       f"({c.name} = {_show_value(file_value)}), not {_kind_of(t)}", c.span,
+                       f"give {_kind_of(file_type)}")
+            return None
+        return replace(expr, span=c.expr.span), t, value
+
+    def check_overrides_used(self) -> None:
+        names = [c.name for c in self.m.consts]
+        for name, o in self.overrides.items():
+            if name not in names:
+                self.error("E152", f"{o.option}: the mission has no constant '{name}'", Span(file=self.m.source),
+                           _did_you_mean(name, names) or
+                           (f"its constants: {', '.join(names)}" if names else "the mission declares no 'const'"))
 
     def const_value(self, e: Expr):
         try:
@@ -676,6 +716,29 @@ def _type_hint(t: Type | None) -> str:
     if isinstance(t, StatusType):
         return "a status is success, failure, running or invalid"
     return ""
+
+
+@dataclass(frozen=True)
+class ConstOverride:
+    """A constant's value given at compile time: the parsed (unresolved) expression and the
+    option as the user wrote it (`-D LOSS_TICKS=20`), for messages."""
+
+    expr: Expr
+    option: str
+
+
+def _kind_of(t: Type | None) -> str:
+    if isinstance(t, EnumType):
+        return f"a member of enum {t.name}"
+    if isinstance(t, BoolType):
+        return "a bool"
+    if isinstance(t, IntType):
+        return "an int"
+    return "a value"
+
+
+def _show_value(v) -> str:
+    return str(v).lower() if isinstance(v, bool) else str(v)
 
 
 def resolve(mission: Mission) -> tuple[Mission, list[Diagnostic], set[str]]:

@@ -312,6 +312,8 @@ class Binding:
     finish_after: float = 60.0
     finish_on_root: bool = False
     """End the run when the root returns success or failure."""
+    constants: tuple[tuple[str, Any], ...] = ()
+    """``[constants]``: values the mission is flown with (``-D`` of the other commands)."""
     text: str = field(default="", compare=False, repr=False)
 
     def action(self, path: str) -> ActionBinding | None:
@@ -440,7 +442,7 @@ def _did_you_mean(word: str, options) -> str:
     return f"did you mean '{close[0]}'?" if close else ""
 
 
-_TOP_KEYS = ("mission", "run", "environment", "actions", "hooks", "initial", "monitor")
+_TOP_KEYS = ("mission", "constants", "run", "environment", "actions", "hooks", "initial", "monitor")
 _RUN_KEYS = ("tick_period", "finish", "finish_after", "finish_on_root")
 _MONITOR_KEYS = ("expect_violated", "skip")
 _SOURCE_KEYS = ("signal", "value", "below", "above", "at_most", "at_least", "hold", "confirm",
@@ -528,6 +530,7 @@ class _Parser:
         if name is not None and name != self.m.name:
             self.err("S111", f"this binding is for mission '{name}', not '{self.m.name}'",
                      ("mission",), value=True)
+        constants = self.constants(data.get("constants", {}))
         run = self.table(data.get("run", {}), ("run",), "[run]") or {}
         self.unknown_keys(run, _RUN_KEYS, ("run",), "[run]")
         tick = self.number(run, "tick_period", ("run",), None, positive=True)
@@ -562,6 +565,7 @@ class _Parser:
             finish_actions=finish,
             finish_after=finish_after,
             finish_on_root=finish_on_root,
+            constants=constants,
             text=self.text,
         )
 
@@ -1105,6 +1109,31 @@ class _Parser:
         return None if vals is None else HookBinding(key, paths, label, None, vals)
 
     # -- [initial] --
+    # -- [constants] --
+    def constants(self, data: Any) -> tuple[tuple[str, Any], ...]:
+        """The mission's `const`s set for flying. The mission must have been loaded with
+        them (`binding_constants` reads them first; `api.bind` does), so that the code that
+        flies and the model a user verifies with the same `-D` values are one."""
+        table = self.table(data, ("constants",), "[constants]")
+        if table is None:
+            return ()
+        out = []
+        declared = {c.name: c for c in self.m.consts}
+        for name, v in table.items():
+            path = ("constants", name)
+            c = declared.get(name)
+            if c is None:
+                self.err("S112", f"the mission has no constant '{name}'", path,
+                         _did_you_mean(name, declared) or
+                         (f"its constants: {', '.join(declared)}" if declared else "it declares no 'const'"))
+                continue
+            if isinstance(v, bool) != isinstance(c.value, bool) or not isinstance(v, (int, str)):
+                self.err("S112", f"'{name}' is {type(c.value).__name__} in the mission, not "
+                         f"{type(v).__name__}", path, value=True)
+                continue
+            out.append((name, v))
+        return tuple(out)
+
     def initial(self, data: Any) -> tuple[tuple[str, Any], ...]:
         table = self.table(data, ("initial",), "[initial]")
         if table is None:
@@ -1151,6 +1180,20 @@ def parse_binding(text: str, mission: Mission, file: str = "<binding>") -> Bindi
     if p.diags:
         raise BtError(p.diags, text)
     return binding
+
+
+def binding_constants(path: str | Path) -> dict[str, Any]:
+    """The ``[constants]`` of a binding file, read before the mission is loaded (the
+    mission's types depend on them); {} when the file or the table is missing or malformed
+    (`load_binding` then reports the problem with its position)."""
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return {}
+    table = data.get("constants", {})
+    if not isinstance(table, dict):
+        return {}
+    return {k: v for k, v in table.items() if isinstance(v, (bool, int, str))}
 
 
 def load_binding(path: str | Path, mission: Mission) -> Binding:

@@ -739,6 +739,10 @@ class BoundMission:
                                                                             tick_period=binding.tick_period))
         return cls(mission, binding, generated_package(mission), params)
 
+    def constants_json(self) -> dict[str, Any]:
+        """The constants flown with values other than the file's: {name: {value, file}}."""
+        return {c.name: {"value": c.value, "file": c.file_value} for c in self.mission.overridden_consts}
+
     def __call__(self, info: MissionInfo) -> BoundController:
         return BoundController(self, info)
 
@@ -777,6 +781,7 @@ class SimulationRun:
         return {
             "mission": self.bound.mission.name,
             "binding": self.bound.binding.source,
+            "constants": self.bound.constants_json(),
             "scenario": self.scenario.name,
             "seed": self.seed,
             "wall_s": self.wall_s,
@@ -845,6 +850,8 @@ class CampaignReport:
     seeds: tuple[int, ...]
     jobs: int
     wall_s: float
+    #: the constants flown with values other than the file's (`BoundMission.constants_json`)
+    constants: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def _count(self, metric: str) -> int:
         return sum(1 for r in self.result.runs if r.metrics and r.metrics.get(metric))
@@ -871,6 +878,7 @@ class CampaignReport:
         r = self.result
         return {
             "mission": self.mission,
+            "constants": self.constants,
             "scenario": self.scenario,
             "seeds": list(self.seeds),
             "jobs": self.jobs,

@@ -24,14 +24,32 @@ class Expect:
     col: int
 
 
+#: `# with: -D NAME=VALUE`: the fixture is checked with that compile-time constant value
+WITH = re.compile(rb"^# with: -D (\w+)=(.+?)\s*$")
+
+
 def expectations(path: Path) -> list[Expect]:
     """The `# expect:` lines at the top of an err fixture (read as bytes: some are not text)."""
     out = []
     for raw in path.read_bytes().split(b"\n"):
         m = EXPECT.match(raw)
         if not m:
+            if WITH.match(raw):
+                continue
             break
         out.append(Expect(m[1].decode(), int(m[2] or 0), int(m[3] or 0)))
+    return out
+
+
+def constants(path: Path) -> dict[str, str]:
+    """The `# with: -D NAME=VALUE` lines among a fixture's header lines."""
+    out = {}
+    for raw in path.read_bytes().split(b"\n"):
+        m = WITH.match(raw)
+        if m:
+            out[m[1].decode()] = m[2].decode()
+        elif not EXPECT.match(raw):
+            break
     return out
 
 

@@ -1,8 +1,8 @@
 """Fixture files give exactly the diagnostics they declare.
 
 `tests/fixtures/ok/*.bt` check with no diagnostic at all (no error, no warning);
-`tests/fixtures/err/*.bt` start with `# expect: CODE LINE:COL` lines and give exactly those
-codes, the first diagnostic of each code at that position. Every code the front end can
+`tests/fixtures/err/*.bt` start with `# expect: CODE LINE:COL` lines (and `# with: -D
+NAME=VALUE` lines for a compile-time constant value) and give exactly those codes, the first diagnostic of each code at that position. Every code the front end can
 produce has a fixture, and every fixture's code is documented in docs/diagnostics.md.
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 
 import pytest
-from bt_files import ERR, OK, ROOT, expectations, rendered
+from bt_files import ERR, OK, ROOT, constants, expectations, rendered
 
 import bt_dsl
 
@@ -28,7 +28,7 @@ def test_ok_fixture_checks_without_any_diagnostic(path):
 def test_err_fixture_gives_exactly_the_expected_codes_at_their_positions(path):
     expected = expectations(path)
     assert expected, f"{path.name} has no '# expect: CODE LINE:COL' line at its top"
-    diags = bt_dsl.check(path)
+    diags = bt_dsl.check(path, constants=constants(path))
     shown = rendered(diags, path)
     got_codes = {d.code for d in diags}
     want_codes = {e.code for e in expected}
@@ -49,7 +49,7 @@ def test_err_fixture_with_an_error_does_not_load(path):
         bt_dsl.load(path)  # warnings alone do not stop loading
         return
     with pytest.raises(bt_dsl.BtError) as info:
-        bt_dsl.load(path)
+        bt_dsl.load(path, constants=constants(path))
     codes = {d.code for d in info.value.diagnostics}
     assert codes <= {e.code for e in expected}
     assert all(d.is_error for d in info.value.diagnostics)
@@ -79,7 +79,7 @@ def test_every_code_is_documented_in_diagnostics_md():
 
 @pytest.mark.parametrize("path", [p for p in ERR if expectations(p)[0].line > 0], ids=lambda p: p.name)
 def test_rendered_diagnostic_names_file_line_col_and_underlines_the_span(path):
-    diags = bt_dsl.check(path)
+    diags = bt_dsl.check(path, constants=constants(path))
     d = diags[0]
     text = d.render(path.read_bytes().decode("utf-8", errors="replace"))
     head, *rest = text.split("\n")

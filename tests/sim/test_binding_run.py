@@ -22,7 +22,8 @@ from bt_dsl.sim.world import generate_scenario
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "pipeline_inspection.bt"
 BINDING = ROOT / "examples" / "pipeline_inspection.sim.toml"
-TUNED = Path(__file__).resolve().parent / "pipeline_inspection_tuned.bt"
+#: the file's own (verification-sized) timers; the binding flies field values
+FILE_VALUES = api.load(EXAMPLE).const_values
 
 
 def phases(log: RunLog) -> str:
@@ -52,7 +53,9 @@ def short():
 
 
 def test_the_example_mission_detects_tracks_inspects_and_ends_at_the_surface(short) -> None:  # noqa: ANN001
-    run = api.simulate(EXAMPLE, short, BINDING, seed=7, baseline=False)
+    # with the file's timers (3-tick loss, 4-tick re-search) the vehicle loses the pipe
+    # often, but every phase still runs
+    run = api.simulate(EXAMPLE, short, BINDING, seed=7, baseline=False, constants=FILE_VALUES)
     msg = describe(run)
     active = run.run_metrics
     assert active["active_s.GoToDetection"] > 0 and active["active_s.TrackingTask"] > 0, msg
@@ -80,9 +83,16 @@ def test_the_example_mission_detects_tracks_inspects_and_ends_at_the_surface(sho
     assert run.log.ticks[5]["mission"]["env"].keys() == {"detection", "battery_warning", "zone_warning", "nav_done"}
 
 
-def test_with_simulator_sized_timers_the_mission_covers_most_of_the_pipe(short) -> None:  # noqa: ANN001
-    run = api.simulate(TUNED, short, BINDING, seed=7, baseline=False)
+def test_with_the_bindings_field_timers_the_mission_covers_most_of_the_pipe(short) -> None:  # noqa: ANN001
+    run = api.simulate(EXAMPLE, short, BINDING, seed=7, baseline=False)
     msg = describe(run)
+    flown = {c.name: (c.value, c.file_value) for c in run.bound.mission.overridden_consts}
+    assert flown == {"LOSS_TICKS": (20, 3), "SEARCH_TICKS": (90, 4), "MAX_REACQUISITIONS": (5, 2)}
+    assert run.to_json()["constants"]["LOSS_TICKS"] == {"value": 20, "file": 3}
+    # the generated code that flew says so in its header
+    pkg = Path(run.bound.package.folder) / run.bound.package.name
+    headers = [f.read_text(encoding="utf-8").split("\n", 4)[2] for f in sorted(pkg.glob("*.py"))]
+    assert headers and all("LOSS_TICKS = 20 (file: 3)" in h for h in headers), headers
     assert run.metrics.detected_pct > 80.0 and run.metrics.inspected_pct > 70.0, msg
     assert run.metrics.false_segments <= 1 and run.monitor.violations == 0 and run.metrics.safe, msg
 
@@ -104,9 +114,9 @@ def test_low_battery_triggers_the_failsafe_surface_then_station_keeping() -> Non
 
 def test_a_surface_that_trusts_a_stale_completion_is_caught_and_the_fix_holds() -> None:
     # low-battery seed 2: the battery warning arrives in the tick GoToDetection's Goto arrives
-    tuned = api.simulate(TUNED, "low-battery", BINDING, seed=2, baseline=False)
-    assert not tuned.metrics.battery_low_unhandled and tuned.metrics.safe, describe(tuned)
-    example = api.simulate(EXAMPLE, "low-battery", BINDING, seed=2, baseline=False)
+    flown = api.simulate(EXAMPLE, "low-battery", BINDING, seed=2, baseline=False)
+    assert not flown.metrics.battery_low_unhandled and flown.metrics.safe, describe(flown)
+    example = api.simulate(EXAMPLE, "low-battery", BINDING, seed=2, baseline=False, constants=FILE_VALUES)
     kept_deep = any(tk["maneuver"] == "station_keeping" and tk["true"][2] > 1.0 for tk in example.log.ticks)
     # the safety metric sees what the model cannot: station keeping without having surfaced
     assert kept_deep == example.metrics.battery_low_unhandled, describe(example)
