@@ -238,8 +238,9 @@ def verify(source: "Source | Mission", engine: str = "bundled", bound: int | Non
 
     `engine`: `bundled` (the bundled checker picks per property), `explicit`, `bmc`, or an
     external engine `nusmv` / `nuxmv` run on the emitted SMV (`bound` selects its BMC).
-    `only` restricts to the named specs. Raises `bt_dsl.verify.external.EngineNotFound`
-    when the engine is not installed.
+    `only` restricts to the named specs. `progress=callable` hears what is being done
+    (`progress("exploring: 120,000 states, depth 85")`; the CLI draws it as a progress
+    line). Raises `bt_dsl.verify.external.EngineNotFound` when the engine is not installed.
     """
     mission = _mission(source, constants)
     if engine in EXTERNAL_ENGINES:

@@ -19,6 +19,7 @@ from bt_dsl import api
 from bt_dsl.backends import TARGETS
 from bt_dsl.cli import (EXIT_INPUT, EXIT_OK, EXIT_UNKNOWN, add_constants_option, constants_json, constants_note,
                         constants_of, print_diagnostics)
+from bt_dsl.cli.progress import ProgressLine
 from bt_dsl.cli.verify_cmd import render_report, write_traces
 from bt_dsl.errors import BtError
 from bt_dsl.verify.result import Verdict
@@ -58,7 +59,8 @@ def run(args) -> int:
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
 
-    report = api.verify(mission, engine=args.engine, timeout=args.timeout)
+    with ProgressLine("verify: ") as progress:
+        report = api.verify(mission, engine=args.engine, timeout=args.timeout, progress=progress)
     (out / "verify.json").write_text(json.dumps({**report.to_json(), "constants": constants_json(mission)}, indent=2) + "\n", encoding="utf-8")
     write_traces(report, out / "traces")
     expected = set(args.expect_violated)

@@ -17,6 +17,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 from bt_dsl import api
 from bt_dsl.cli import EXIT_INPUT, EXIT_INTERNAL, add_constants_option, constants_json, constants_note, constants_of
+from bt_dsl.cli.progress import ProgressLine
 from bt_dsl.cli.run_cmd import render_table
 from bt_dsl.model.printer import expr as print_expr
 from bt_dsl.verify import atoms as A
@@ -50,8 +51,9 @@ def run(args) -> int:
         return EXIT_INPUT
     mission = api.load(args.file, constants=constants_of(args))
     try:
-        report = api.verify(mission, engine=args.engine, bound=args.bound, only=args.only,
-                            timeout=args.timeout)
+        with ProgressLine("verify: ") as progress:
+            report = api.verify(mission, engine=args.engine, bound=args.bound, only=args.only,
+                                timeout=args.timeout, progress=progress)
     except EngineNotFound as exc:
         print(f"bt-compile verify: error: {exc}", file=sys.stderr)
         return EXIT_INPUT

@@ -92,9 +92,11 @@ def counterexample(ctx: _Ctx, path: Lasso, failing: ErrorStep | None = None) -> 
 
 def verify_bundled(m: Mission, engine: str = "bundled", only: list[str] | None = None,
                    timeout: float | None = None, max_states: int | None = DEFAULT_MAX_STATES,
-                   max_depth: int | None = None) -> VerifyReport:
+                   max_depth: int | None = None, progress=None) -> VerifyReport:
     """Check every spec of `m` (or the `only` named ones) with the explicit-state engine;
-    `max_depth` bounds the exploration to that many ticks (a bounded search)."""
+    `max_depth` bounds the exploration to that many ticks (a bounded search);
+    `progress(text)` hears what is being done (`bt_dsl.cli.progress`)."""
+    say = progress or (lambda text: None)
     specs = list(m.specs)
     if only is not None:
         names = {s.name for s in specs} | {"range_ok", "deadlock", "fairness"}
@@ -107,7 +109,7 @@ def verify_bundled(m: Mission, engine: str = "bundled", only: list[str] | None =
     deadline = start + timeout if timeout is not None else None
     ts, decode, method = make_system(m)
     checker = ExplicitChecker(ts, [f.expr for f in m.environment.fairs], max_states=max_states,
-                              deadline=deadline, max_depth=max_depth)
+                              deadline=deadline, max_depth=max_depth, progress=progress)
     g = checker.graph
     ctx = _Ctx(m, checker, decode)
     explore_s = time.monotonic() - start
@@ -155,7 +157,8 @@ def verify_bundled(m: Mission, engine: str = "bundled", only: list[str] | None =
             "spec holds vacuously", states=g.size))
 
     # ---- the specs
-    for spec in specs:
+    for n, spec in enumerate(specs, start=1):
+        say(f"{spec.name} ({n}/{len(specs)}, {g.size:,} states)")
         t0 = time.monotonic()
         kind = spec.kind.value
         source = _source(m, spec)

@@ -31,17 +31,18 @@ FALLBACK_TIMEOUT = 60.0
 
 def verify(mission: Mission, engine: str = "bundled", bound: int | None = None,
            only: list[str] | None = None, timeout: float | None = None,
-           max_states: int | None = DEFAULT_MAX_STATES) -> VerifyReport:
+           max_states: int | None = DEFAULT_MAX_STATES, progress=None) -> VerifyReport:
     if engine not in ENGINES:
         raise ValueError(f"engine '{engine}' is not one of the bundled checker's "
                          f"(available: {', '.join(ENGINES)})")
     if engine == "bmc":
         from bt_dsl.verify.symbolic import verify_symbolic
 
-        return replace(verify_symbolic(mission, only=only, bound=bound, timeout=timeout), engine=engine)
+        return replace(verify_symbolic(mission, only=only, bound=bound, timeout=timeout, progress=progress),
+                       engine=engine)
     start = time.monotonic()
     report = verify_bundled(mission, engine=engine, only=only, timeout=timeout,
-                            max_states=max_states, max_depth=bound)
+                            max_states=max_states, max_depth=bound, progress=progress)
     if engine == "explicit" or bound is not None:
         return report
     results = list(report.results)
@@ -52,6 +53,8 @@ def verify(mission: Mission, engine: str = "bundled", bound: int | None = None,
         share = None
         if timeout is not None:
             share = max(0.0, timeout - (time.monotonic() - start)) / (len(todo) - n)
+        if progress is not None:
+            progress(f"{results[k].name}: symbolic engines ({n + 1}/{len(todo)} undecided by the explicit engine)")
         results[k] = _symbolic_fallback(mission, results[k], share)
     return replace(report, results=tuple(results))
 

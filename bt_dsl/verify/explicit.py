@@ -466,10 +466,11 @@ class ExplicitChecker:
 
     def __init__(self, ts: TransitionSystem, fairness: Sequence[Expr] = (),
                  max_states: int | None = None, deadline: float | None = None,
-                 max_depth: int | None = None):
+                 max_depth: int | None = None, progress=None):
         self.ts = ts
         self.fairness = tuple(fairness)
-        self.graph = explore(ts, max_states=max_states, deadline=deadline, max_depth=max_depth)
+        self.graph = explore(ts, max_states=max_states, deadline=deadline, max_depth=max_depth,
+                             progress=progress)
         self._bits: dict[Expr, Bits] = {}
 
     @property

@@ -523,7 +523,8 @@ def _same(a: dict, b: dict, model: SmvModel) -> bool:
 
 def verify_external(mission: Mission, engine: str = "nusmv", bound: int | None = None,
                     only: list[str] | None = None, timeout: float | None = None,
-                    memory_mb: int | None = None, options: EmitOptions | None = None) -> VerifyReport:
+                    memory_mb: int | None = None, options: EmitOptions | None = None,
+                    progress=None) -> VerifyReport:
     """Check every spec of `mission` (and `range_ok`, and deadlocks in BDD mode) with an
     external engine; see the module docstring. `only` restricts to the named specs."""
     exe = find_engine(engine)
@@ -536,8 +537,12 @@ def verify_external(mission: Mission, engine: str = "nusmv", bound: int | None =
                            f"specs: {', '.join(s.name for s in model.specs)}")
     method = f"{engine}-{'bmc' if bound is not None else 'bdd'}"
     script = bmc_script(specs, bound) if bound is not None else bdd_script(specs)
+    if progress is not None:
+        progress(f"{engine} on {len(specs)} properties")
     run = run_engine(exe, model.text, script, timeout, memory_mb,
                      order=model.order_text if bound is None else None)
+    if progress is not None:
+        progress(f"{engine} done; replaying its counterexamples in the interpreter")
     blocks, fsm, _ = split_output(run.stdout)
     mapper = Mapper(mission, model)
     results: list[PropertyResult] = []

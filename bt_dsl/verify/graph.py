@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any
+from typing import Any, Callable
 
 from bt_dsl.verify.ts import Input, State, StepError, TransitionSystem
 
@@ -82,10 +82,12 @@ def explore(
     max_states: int | None = None,
     deadline: float | None = None,
     max_depth: int | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> StateGraph:
     """The reachable graph of `ts`; stops early (``complete=False``) past `max_states`
     states, the `deadline` (a `time.monotonic()` value), or before expanding a state
-    `max_depth` steps deep (then every path of up to `max_depth` steps is in the graph)."""
+    `max_depth` steps deep (then every path of up to `max_depth` steps is in the graph).
+    `progress(text)` hears how far the exploration is, every few thousand states."""
     start = time.monotonic()
     g = StateGraph()
     states, index, succ, parent, depth = g.states, g.index, g.succ, g.parent, g.depth
@@ -113,6 +115,8 @@ def explore(
         if max_states is not None and len(states) > max_states:
             g.complete, g.stopped = False, f"more than {max_states} states"
             break
+        if progress is not None and (head & 4095) == 0:
+            progress(f"exploring: {len(states):,} states, depth {depth[head]}")
         if max_depth is not None and depth[head] >= max_depth:
             g.complete, g.stopped = False, f"bound {max_depth}"
             break

@@ -458,7 +458,8 @@ def check_spec(m: Mission, spec: Spec | str, bound: int | None = None, timeout: 
 
 
 def verify_symbolic(m: Mission, only: list[str] | None = None, bound: int | None = None,
-                    timeout: float | None = None, encoding: Encoding | str | None = None) -> VerifyReport:
+                    timeout: float | None = None, encoding: Encoding | str | None = None,
+                    progress=None) -> VerifyReport:
     """Every spec of `m` (or the `only` named ones) and `range_ok` with the symbolic
     engines; `deadlock` and `fairness` (vacuity) as the explicit engine reports them, only
     when violated. `timeout` is for the whole report: each property gets an equal share of
@@ -480,6 +481,8 @@ def verify_symbolic(m: Mission, only: list[str] | None = None, bound: int | None
     end = None if timeout is None else time.monotonic() + timeout
     results: list[PropertyResult] = []
     for n, (name, job) in enumerate(jobs):
+        if progress is not None:
+            progress(f"{name} ({n + 1}/{len(jobs)})")
         share = None if end is None else max(0.0, end - time.monotonic()) / (len(jobs) - n)
         r = job(share)  # type: ignore[operator]
         if name in ("deadlock", "fairness") and r.verdict is not Verdict.VIOLATED:
