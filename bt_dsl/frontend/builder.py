@@ -134,9 +134,15 @@ def _assign_docs(tree: lark.Tree, comments: list[Comment]) -> dict[int, str]:
             docs.setdefault(id(inner.meta), []).append(c.text)
         elif top:
             docs.setdefault(id(top[-1].meta), []).append(c.text)
+        else:  # a file of comments only: they stay with the mission (`Mission.end_doc`)
+            docs.setdefault(END_DOC, []).append(c.text)
     for k, texts in floating.items():
         docs[k] = texts + docs.get(k, [])
     return {k: "\n".join(v) for k, v in docs.items()}
+
+
+#: the key of `_assign_docs` for comments that belong to no item
+END_DOC = -1
 
 
 def _span(meta, path: str) -> Span:
@@ -580,4 +586,6 @@ def build(text: str, path: str = "<input>") -> Mission:
         raise BtError([too_deep(text, path)], text) from None
     if builder.errors:
         raise BtError(builder.errors, text)
+    if END_DOC in docs:
+        mission = replace(mission, end_doc=docs[END_DOC])
     return mission

@@ -168,6 +168,8 @@ class Mission:
     specs: tuple[Spec, ...] = ()
     doc: str = field(default="", compare=False)
     blackboard_doc: str = field(default="", compare=False)
+    #: comments that belong to no item (a file of comments only), printed last
+    end_doc: str = field(default="", compare=False)
     blackboard_span: Span = field(default=NO_SPAN, compare=False)
     source: str = field(default="<input>", compare=False)
     span: Span = field(default=NO_SPAN, compare=False)

@@ -322,6 +322,9 @@ def format_mission(m: Mission) -> str:
             out.item(0, lines, getattr(m.tree, "doc", ""))
         elif isinstance(obj, Spec):
             out.item(0, [_spec(obj)], obj.doc)
+    if m.end_doc:
+        out.blank()
+        out.lines += [f"# {d}".rstrip() for d in m.end_doc.split("\n")]
     text = "\n".join(out.lines).strip("\n")
     while "\n\n\n" in text:
         text = text.replace("\n\n\n", "\n\n")

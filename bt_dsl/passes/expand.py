@@ -74,12 +74,18 @@ class Expander:
     def children(self, children, path, stack) -> list[Node]:
         """Expand siblings, numbering names that would clash."""
         out: list[Node] = []
-        seen: dict[str, int] = {}
-        for c in children:
-            base = self.written_name(c)
-            k = seen.get(base, 0) + 1
-            seen[base] = k
-            name = base if k == 1 else f"{base}_{k}"
+        written = [self.written_name(c) for c in children]
+        # a number never takes a name a sibling is written with (`Seen, Seen, Seen as Seen_2`
+        # gives Seen, Seen_3, Seen_2): paths must stay unique
+        reserved, taken = set(written), set()
+        for c, base in zip(children, written):
+            name, k = base, 1
+            while name in taken:
+                k += 1
+                name = f"{base}_{k}"
+                if name in reserved:
+                    name = base
+            taken.add(name)
             e = self.expand(c, path, stack, name)
             if e is not None:
                 out.append(e)

@@ -135,6 +135,7 @@ class Resolver:
         self.vars: dict[str, VarDecl] = {}
         self.global_names: dict[str, Span] = {}
         self.reads_by_anyone: set[str] = set()
+        self.declared_variables = {v.name for v in (*mission.blackboard, *mission.environment.vars)}
 
     # ---- diagnostics ----
     def error(self, code: str, msg: str, span: Span, hint: str = "") -> None:
@@ -271,7 +272,7 @@ class Resolver:
         return any(d.code in codes and lo <= (d.span.line, d.span.col) and
                    (d.span.end_line, d.span.end_col) <= hi for d in self.diags)
 
-    def resolve_type(self, te: TypeExpr) -> Type:
+    def resolve_type(self, te: TypeExpr) -> Type | None:
         if te.kind == "bool":
             return BoolType(span=te.span)
         if te.kind == "int":
@@ -294,7 +295,7 @@ class Resolver:
         else:
             hint = _did_you_mean(te.name, self.enums) or "declare it with 'enum NAME { a, b }'"
         self.error("E102", f"unknown type '{te.name}'", te.span, hint)
-        return BoolType(span=te.span)
+        return None  # no type: what reads it is not checked again (one mistake, one diagnostic)
 
     def resolve_var(self, v: VarDecl, scope: Scope_ | None = None) -> VarDecl:
         if v.scope is not Scope.LOCAL:
@@ -360,8 +361,8 @@ class Resolver:
             self.error("E106", f"{v} is outside the range {target.lo}..{target.hi} of '{what}'",
                        e.span, f"use a value in {target.lo}..{target.hi} or widen the declared range")
 
-    def expect_assignable(self, e: Expr, t: Type | None, target: Type, what: str) -> None:
-        if t is None:
+    def expect_assignable(self, e: Expr, t: Type | None, target: Type | None, what: str) -> None:
+        if t is None or target is None:
             return
         if not same_kind(t, target):
             self.error("E140", f"'{what}' is {target} but this value is {t}", e.span,
@@ -400,9 +401,12 @@ class Resolver:
     def params(self, params: tuple[Param, ...]) -> dict[str, Param]:
         out: dict[str, Param] = {}
         for p in params:
+            key = p.name
             if p.name in out:
                 self.error("E101", f"parameter '{p.name}' is declared twice", p.span, "rename one")
-            out[p.name] = replace(p, type=self.resolve_type(p.type_expr))
+                # kept under a name nothing can refer to, so that the arity stays as written
+                key = f"{p.name}#{sum(1 for q in out if q.split('#')[0] == p.name) + 1}"
+            out[key] = replace(p, type=self.resolve_type(p.type_expr))
         return out
 
     def resolve_check(self, c: CheckDef) -> CheckDef:
@@ -702,6 +706,11 @@ class Resolver:
                            f"qualify it: '{owners[0]}.{n}'")
             et = self.enums[owners[0]]
             return EnumLit(et.name, n, type=et, span=e.span)
+        if sc.ctx is Ctx.CONST and n in self.declared_variables:
+            # constants (and type bounds) are resolved before the variables they would read
+            self.error("E150", f"'{n}' is a variable; this must be a constant expression", e.span,
+                       "use literals and 'const' names only")
+            return replace(e, type=None)
         visible = {*self.vars, *self.consts, *self.member_of, *sc.locals, *sc.params}
         self.error("E102", f"unknown name '{n}'", e.span,
                    _did_you_mean(n, visible) or "declare it in 'blackboard', 'environment' or as a 'const'")

@@ -39,8 +39,8 @@ def _shown(diags, text):
 def test_most_codes_have_a_bad_example_and_a_fix():
     without = sorted(c for c, blocks in SECTIONS.items() if len(blocks) != 2)
     # E000 (unreadable files) and E005 (deep nesting) cannot be shown as a short text;
-    # E152 and E153 are about a -D option, not the file
-    assert without == ["E000", "E005", "E152", "E153"], without
+    # E152 and E153 are about a -D option, not the file; E190 and E191 come from backends
+    assert without == ["E000", "E005", "E152", "E153", "E190", "E191"], without
 
 
 @pytest.mark.parametrize("code", WITH_EXAMPLES)

@@ -101,3 +101,11 @@ def _commented(draw):
 def test_comments_anywhere_survive_formatting(case):
     name, text = case
     _assert_round_trip(text, name)
+
+
+@pytest.mark.parametrize("text", ["# only a comment\n", "# one\n\n# two\n", "mission m\n\n# after the header\n"])
+def test_a_file_of_comments_only_keeps_them(text):
+    out = bt_dsl.format(text)
+    assert [ln for ln in text.splitlines() if ln.startswith("#")] == \
+        [ln for ln in out.splitlines() if ln.startswith("#")], out
+    assert bt_dsl.format(out) == out

@@ -115,8 +115,7 @@ def test_fair_constraints_bind_node_references_too():
     assert [r.path for r in walk(m.environment.fairs[0].expr) if isinstance(r, NodeRef)] == ["root/a/Go"]
 
 
-@pytest.mark.xfail(strict=True, reason="front-end bug: sibling numbering can produce a name a sibling "
-                   "already has (`Seen Seen Seen as Seen_2` gives two nodes with path r/Seen_2)")
 def test_numbered_names_never_collide_with_written_ones():
     m = bt_dsl.load(HEAD + "tree sequence(memory) r { Seen  Seen  Seen as Seen_2 }")
     assert len({n.path for n in m.nodes}) == len(m.nodes)
+    assert [n.path for n in m.nodes] == ["r", "r/Seen", "r/Seen_3", "r/Seen_2"]

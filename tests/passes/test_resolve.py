@@ -23,8 +23,8 @@ def shown(source: str) -> str:
 
 
 @pytest.mark.parametrize("where,text,code", [
-    ("a constant", "const K = n + 1\ncheck C = n == 0\ntree C", None),  # see the xfail below
-    ("a type bound", "blackboard { m: int 0..n = 0 }\ncheck C = m == 0\ntree C", None),
+    ("a constant", "const K = n + 1\ncheck C = n == 0\ntree C", "E150"),
+    ("a type bound", "blackboard { m: int 0..n = 0 }\ncheck C = m == 0\ntree C", "E150"),
     ("a leaf argument", "check At(k: int 0..3) = n >= k\ntree At(n)", "E150"),
     ("a decorator count", "check C = n > 0\ntree repeat(level) { C }", "E150"),
     ("a local's initial value", "action A writes n { var t: int 0..3 = n  n := t  return success }\ntree A", "E150"),
@@ -144,10 +144,8 @@ def test_one_mistake_gives_one_diagnostic(text, code):
     assert codes(BASE + text) == [code], shown(BASE + text)
 
 
-# ---- known front-end bugs (strict xfail: they start passing when fixed) ----
+# ---- one mistake, one diagnostic (these were front-end bugs) ----
 
-@pytest.mark.xfail(strict=True, reason="front-end bug: constants are resolved before variables are "
-                   "known, so a variable in a constant reads as 'unknown name' (E102), not E150")
 def test_a_variable_in_a_constant_is_e150():
     assert codes(BASE + "const K = n + 1\ncheck C = n == K\ntree C\n") == ["E150"]
 
@@ -162,13 +160,9 @@ def test_a_keyword_used_as_a_name_is_reported_at_its_declaration(text, line):
     assert diags and diags[0].span.line == line and "reserved" in diags[0].message, shown(text)
 
 
-@pytest.mark.xfail(strict=True, reason="front-end bug: an unknown type becomes bool, and every use "
-                   "of the variable then gives a type error too")
 def test_an_unknown_type_gives_one_diagnostic():
     assert codes("blackboard { n: integer = 0 }\ncheck C = n == 0\ntree C\n") == ["E102"]
 
 
-@pytest.mark.xfail(strict=True, reason="front-end bug: a repeated parameter is dropped, so every "
-                   "instance then has the wrong number of arguments (E108 too)")
 def test_a_repeated_parameter_gives_one_diagnostic():
     assert codes(BASE + "check C(a: int 0..3, a: int 0..3) = n == a\ntree C(1, 2)\n") == ["E101"]
