@@ -3,14 +3,16 @@
 `emit(mission, options)` returns the files of a folder that builds with g++ or cmake alone:
 
 - `bt_runtime.hpp`: the runtime shipped in `bt_dsl.codegen/runtime` (statuses, composites,
-  decorators, leaves with halting, errors, allowed-outcome sets, a tiny JSON reader/writer);
+  decorators, leaves with halting, errors, allowed-outcome sets, a tiny JSON reader/writer,
+  and the mission-independent replay driver `bt::replay::run<Mission, Factory>`);
 - `mission.hpp` / `mission.cpp`: the mission's constants, enums, the typed `Blackboard` and
   `Environment`, one class per check and action (the model's deterministic logic generated;
   each open choice a virtual hook `choose_<label>` answering the first allowed outcome by
   default, its answer checked at run time), a `LeafFactory` to substitute leaf subclasses,
   and `Mission` (tree construction, `tick(env)`, trace input and output);
 - `main.cpp`: the replay driver (input trace on stdin, output trace on stdout, the same lines
-  as `bt-compile run --format json`);
+  as `bt-compile run --format json`): the leaf subclasses answering hooks from the trace and
+  their factory, handed to the runtime's driver;
 - `CMakeLists.txt`.
 
 The view model (every identifier, every line of generated logic) is built here; the templates

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import builtins
 import json
+import re
 import sys
 import textwrap
 from dataclasses import dataclass, field
@@ -831,12 +832,26 @@ def emit(mission: Mission, options: EmitOptions | None = None) -> dict[str, str]
     )
     files = {
         f"{package}/__init__.py": render("py_trees/__init__.py.j2", **view),
-        f"{package}/behaviours.py": render("py_trees/behaviours.py.j2", **view),
+        f"{package}/behaviours.py": _behaviours(view),
         f"{package}/tree.py": render("py_trees/tree.py.j2", **view),
         f"{package}/__main__.py": render("py_trees/__main__.py.j2", **view),
         f"{package}/runtime.py": "\n".join(header) + "\n" + _runtime_source(),
     }
     return files
+
+
+#: what behaviours.py may import from the package's runtime
+RUNTIME_NAMES = ("Action", "Check", "Context", "Status", "read_key", "write_key")
+
+
+def _behaviours(view: dict) -> str:
+    """behaviours.py, importing from the runtime only the names its classes use (a first
+    rendering with every name tells which)."""
+    marker = "from .runtime import "
+    full = render("py_trees/behaviours.py.j2", **view, runtime_imports=RUNTIME_NAMES)
+    body = full.split(marker, 1)[1].split("\n", 1)[1]  # a tree without leaves imports nothing
+    used = [n for n in RUNTIME_NAMES if re.search(rf"\b{n}\b", body)]
+    return render("py_trees/behaviours.py.j2", **view, runtime_imports=used)
 
 
 def _hook_names(m: Mission) -> list[str]:

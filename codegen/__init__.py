@@ -7,13 +7,13 @@ Templates only loop and interpolate; emitters build a small view model in code f
 from __future__ import annotations
 
 import keyword
-import re
 import unicodedata
 from functools import lru_cache
 
 import jinja2
 
 from bt_dsl import __version__
+from bt_dsl.model.printer import value_text
 
 
 @lru_cache(maxsize=1)
@@ -41,14 +41,10 @@ def header_lines(source: str, target: str, overridden=()) -> list[str]:
         "Do not edit: change the .bt file and regenerate.",
     ]
     if overridden:
-        given = ", ".join(f"{c.name} = {_value_text(c.value)} (file: {_value_text(c.file_value)})"
+        given = ", ".join(f"{c.name} = {value_text(c.value)} (file: {value_text(c.file_value)})"
                           for c in overridden)
         lines.append(f"Constants set at compile time (-D): {given}.")
     return lines
-
-
-def _value_text(v) -> str:
-    return str(v).lower() if isinstance(v, bool) else str(v)
 
 
 # ---- name mangling ----------------------------------------------------------------------

@@ -51,7 +51,7 @@ def test_import_rules(module, path):
     problems = []
     for imp in sorted(imports):
         if _top(imp) == "lark" and not module.startswith("bt_dsl.frontend"):
-            problems.append(f"imports lark (only bt_dsl.frontend may)")
+            problems.append("imports lark (only bt_dsl.frontend may)")
         if _top(imp) == "pysmt" and not module.startswith("bt_dsl.verify"):
             problems.append("imports pysmt (only bt_dsl.verify may)")
         if module.startswith("bt_dsl.backends."):

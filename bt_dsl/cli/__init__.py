@@ -17,6 +17,7 @@ import traceback
 
 from bt_dsl import __version__
 from bt_dsl.errors import BtError, Diagnostic
+from bt_dsl.model.printer import value_text
 
 EXIT_OK, EXIT_INPUT, EXIT_UNKNOWN, EXIT_INTERNAL = 0, 1, 2, 3
 
@@ -69,17 +70,13 @@ def constants_note(mission, file: str) -> str | None:
     over = mission.overridden_consts
     if not over:
         return None
-    given = ", ".join(f"{c.name} = {_text(c.value)} (file: {_text(c.file_value)})" for c in over)
+    given = ", ".join(f"{c.name} = {value_text(c.value)} (file: {value_text(c.file_value)})" for c in over)
     return f"constants set: {given}"
 
 
 def constants_json(mission) -> dict:
     """{name: {"value", "file"}} of the constants set at compile time (in JSON outputs)."""
     return {c.name: {"value": c.value, "file": c.file_value} for c in mission.overridden_consts}
-
-
-def _text(v) -> str:
-    return str(v).lower() if isinstance(v, bool) else str(v)
 
 
 def make_parser() -> ArgumentParser:

@@ -19,6 +19,7 @@ import time
 
 from bt_dsl import api
 from bt_dsl.cli import EXIT_INPUT, EXIT_INTERNAL, EXIT_OK, add_constants_option, constants_json, constants_of
+from bt_dsl.model.printer import value_text
 
 
 def add_parser(sub):
@@ -160,12 +161,9 @@ def flown_lines(mission, file: str) -> list[str]:
 def _flown_from_json(constants: dict, file: str) -> list[str]:
     if not constants:
         return []
-
-    def text(v):
-        return str(v).lower() if isinstance(v, bool) else str(v)
-
-    given = ", ".join(f"{k} = {text(c['value'])} (file: {text(c['file'])})" for k, c in constants.items())
-    flags = " ".join(f"-D {k}={text(c['value'])}" for k, c in constants.items())
+    given = ", ".join(f"{k} = {value_text(c['value'])} (file: {value_text(c['file'])})"
+                      for k, c in constants.items())
+    flags = " ".join(f"-D {k}={value_text(c['value'])}" for k, c in constants.items())
     return [f"constants set: {given}", f"  verified by: bt-compile verify {file} {flags}"]
 
 

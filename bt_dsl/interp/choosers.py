@@ -28,7 +28,7 @@ from typing import Any, Callable, Iterable, Protocol
 
 from bt_dsl.interp.faults import ChoiceError, InputTraceError
 from bt_dsl.interp.layout import same_value, status_from_json
-from bt_dsl.interp.valuations import show, show_options
+from bt_dsl.interp.valuations import show_options
 from bt_dsl.model import Status
 
 

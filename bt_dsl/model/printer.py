@@ -241,6 +241,11 @@ def _node_out(n) -> list[str]:
     return sub.lines
 
 
+def value_text(v) -> str:
+    """A constant value as `.bt` writes it: `true`, `20`, an enum member's name."""
+    return str(v).lower() if isinstance(v, bool) else str(v)
+
+
 def format_mission(m: Mission) -> str:
     """Canonical `.bt` text for `m`: top-level items in source order, canonical layout."""
     out = _Out()

@@ -11,13 +11,11 @@ from __future__ import annotations
 import difflib
 from dataclasses import replace
 
-from bt_dsl.errors import Diagnostic, SemanticRuntimeError, Span
+from bt_dsl.errors import Diagnostic, Span
 from bt_dsl.model import (
-    BoolType,
     Composite,
     Decorator,
     DecoratorKind,
-    EnumType,
     Expr,
     IntType,
     Leaf,
@@ -30,7 +28,6 @@ from bt_dsl.model import (
     Ref,
     same_kind,
 )
-from bt_dsl.model.evaluate import ConstFrame, evaluate
 from bt_dsl.model.expr import Binary, Call, InSet, Ite, Temporal, Unary
 from bt_dsl.passes.resolve import Ctx, Resolver, Scope_
 

@@ -16,9 +16,7 @@ from bt_dsl.model import (
     BOOL,
     STATUS,
     ActionDef,
-    AnyValue,
     Assign,
-    Assume,
     BinOp,
     Binary,
     BoolLit,
@@ -32,7 +30,6 @@ from bt_dsl.model import (
     Environment,
     Exactly,
     Expr,
-    Fair,
     Func,
     If,
     InRange,
@@ -54,7 +51,6 @@ from bt_dsl.model import (
     StatusLit,
     StatusType,
     Temporal,
-    TemporalOp,
     Type,
     TypeExpr,
     UnOp,
@@ -64,6 +60,7 @@ from bt_dsl.model import (
     same_kind,
 )
 from bt_dsl.model.evaluate import ConstFrame, evaluate
+from bt_dsl.model.printer import value_text
 
 
 class Ctx(enum.Enum):
@@ -239,7 +236,7 @@ class Resolver:
             return None
         if _kind_of(t) != _kind_of(file_type):
             self.error("E153", f"{o.option}: '{c.name}' is {_kind_of(file_type)} in the file "
-                       f"({c.name} = {_show_value(file_value)}), not {_kind_of(t)}", c.span,
+                       f"({c.name} = {value_text(file_value)}), not {_kind_of(t)}", c.span,
                        f"give {_kind_of(file_type)}")
             return None
         return replace(expr, span=c.expr.span), t, value
@@ -744,10 +741,6 @@ def _kind_of(t: Type | None) -> str:
     if isinstance(t, IntType):
         return "an int"
     return "a value"
-
-
-def _show_value(v) -> str:
-    return str(v).lower() if isinstance(v, bool) else str(v)
 
 
 def resolve(mission: Mission) -> tuple[Mission, list[Diagnostic], set[str]]:

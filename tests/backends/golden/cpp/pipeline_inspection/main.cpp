@@ -9,145 +9,28 @@
 // (default: up to the last tick of the input). Exit code 0, or 1 with a message on stderr
 // for a fault, a hook answer the model does not allow, or a bad input line.
 
-#include <cstdio>
-#include <cstdlib>
-#include <iostream>
-#include <map>
-#include <string>
+#include <memory>
 
 #include "bt_runtime.hpp"
 #include "mission.hpp"
 
-// The driver lives in `::pipeline_inspection::replay` so that several missions' drivers can share
-// one
-// program (compile with -DBT_NO_MAIN and call `pipeline_inspection::replay::run`).
+// Several missions' drivers can share one program, each in its own namespace: compile with
+// -DBT_NO_MAIN and call `pipeline_inspection::replay::run(argc, argv)`.
 namespace pipeline_inspection {
 namespace replay {
-
-/// The `choices` object of the tick being run.
-class Choices {
- public:
-  void set(const bt::json::Value* choices) { choices_ = choices; }
-
-  template <class T>
-  T get(const bt::Node& leaf, const char* label, const bt::Allowed<T>& options) const {
-    const bt::json::Value* given = choices_ != nullptr ? choices_->find(leaf.path()) : nullptr;
-    const bt::json::Value* j = given != nullptr ? given->find(label) : nullptr;
-    const std::string where =
-        "tick " + std::to_string(leaf.current_tick()) + ": leaf '" + leaf.path() + "'";
-    if (j == nullptr) {
-      throw bt::InputError(where + " needs a choice for '" + label + "' (one of " +
-                           bt::show_allowed(options) + ") but the input trace gives none");
-    }
-    T v{};
-    if (!from_json(*j, v)) {
-      throw bt::InputError(where + ": " + j->dump() + " is not an allowed choice for '" + label +
-                           "' (allowed: " + bt::show_allowed(options) + ")");
-    }
-    return v;  // the leaf checks that the model allows it (bt::ContractViolation)
-  }
-
- private:
-  const bt::json::Value* choices_ = nullptr;
-};
 
 /// Makes the replaying subclass of every action with hooks.
 class ReplayFactory : public ::pipeline_inspection::LeafFactory {
  public:
-  explicit ReplayFactory(const Choices& choices) : choices_(choices) {}
+  explicit ReplayFactory(const bt::replay::Choices& choices) : choices_(choices) {}
 
  private:
-  const Choices& choices_;
+  const bt::replay::Choices& choices_;
 };
-
-/// The input trace's lines by tick.
-std::map<std::int64_t, bt::json::Value> read_input(std::istream& in) {
-  std::map<std::int64_t, bt::json::Value> lines;
-  std::string text;
-  for (long no = 1; std::getline(in, text); ++no) {
-    if (text.find_first_not_of(" \t\r\n") == std::string::npos) continue;
-    const std::string where = "line " + std::to_string(no) + ": ";
-    bt::json::Value line;
-    try {
-      line = bt::json::parse(text);
-    } catch (const bt::InputError& e) {
-      throw bt::InputError(where + e.what());
-    }
-    if (!line.is(bt::json::Value::Kind::Object)) {
-      throw bt::InputError(where + "each line must be a JSON object");
-    }
-    const bt::json::Value* tick = line.find("tick");
-    if (tick == nullptr || !tick->is(bt::json::Value::Kind::Int) || tick->as_int() < 0) {
-      throw bt::InputError(where + "needs \"tick\": a number >= 0");
-    }
-    for (const auto& kv : line.members()) {
-      const bool later = kv.first == "env" || kv.first == "choices";
-      const bool ok = kv.first == "tick" || (tick->as_int() == 0 ? kv.first == "init" : later);
-      if (!ok) throw bt::InputError(where + "unexpected key '" + kv.first + "'");
-    }
-    const std::int64_t k = tick->as_int();
-    if (!lines.emplace(k, std::move(line)).second) {
-      throw bt::InputError(where + "tick " + std::to_string(k) + " appears twice");
-    }
-  }
-  return lines;
-}
-
-void emit(std::string& buffer) {
-  buffer += '\n';
-  std::fwrite(buffer.data(), 1, buffer.size(), stdout);
-  buffer.clear();
-}
 
 /// The replay driver's `main`: returns the exit code.
 inline int run(int argc, char** argv) {
-  long long ticks = -1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--ticks" && i + 1 < argc) {
-      ticks = std::atoll(argv[++i]);
-    } else {
-      std::fprintf(stderr, "usage: %s [--ticks N] < inputs.jsonl > outputs.jsonl\n", argv[0]);
-      return 1;
-    }
-  }
-  std::string out;
-  try {
-    const std::map<std::int64_t, bt::json::Value> lines = read_input(std::cin);
-    if (ticks < 0) {
-      ticks = 0;
-      for (const auto& kv : lines) ticks = std::max<long long>(ticks, kv.first);
-    }
-    Choices choices;
-    ReplayFactory factory(choices);
-    ::pipeline_inspection::Mission mission(factory);
-    const auto zero = lines.find(0);
-    const bt::json::Value* init = zero != lines.end() ? zero->second.find("init") : nullptr;
-    mission.apply_init(init != nullptr ? *init : bt::json::Value::make_object({}));
-    mission.write_observation(out);
-    emit(out);
-    static const bt::json::Value kNoChoices = bt::json::Value::make_object({});
-    for (long long k = 1; k <= ticks; ++k) {
-      const auto line = lines.find(k);
-      if (line == lines.end()) {
-        throw bt::InputError("tick " + std::to_string(k) +
-                             ": the input trace has no line for this tick");
-      }
-      const bt::json::Value* env = line->second.find("env");
-      const bt::json::Value* given = line->second.find("choices");
-      const ::pipeline_inspection::Environment sensed =
-          mission.environment_from_json(env != nullptr ? *env : bt::json::Value::make_object({}));
-      choices.set(given != nullptr ? given : &kNoChoices);
-      mission.tick(sensed);
-      mission.write_observation(out);
-      emit(out);
-    }
-  } catch (const bt::Error& e) {
-    std::fflush(stdout);
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  return bt::replay::run<::pipeline_inspection::Mission, ReplayFactory>(argc, argv);
 }
 
 }  // namespace replay

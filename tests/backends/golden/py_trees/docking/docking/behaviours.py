@@ -13,7 +13,7 @@ and check the answer. Every leaf reads and writes the blackboard through its own
 
 from __future__ import annotations
 
-from .runtime import Action, Check, Context, Status, read_key, write_key
+from .runtime import Action, Check, Status, read_key, write_key
 
 
 class BeaconHeard(Check):
