@@ -86,7 +86,9 @@ def binary_tree_table(levels: list[int], nusmv: list[int], timeout: float, memor
     rows = [head, "|" + "---|" * 10]
     nrows = ["NuSMV 2.5.4 (BDD mode) on the SMV backend's output of the same missions: verdict and "
              "NuSMV's own CPU seconds per property; wall = the whole `verify_external` run "
-             "(emitting, NuSMV, replaying the counterexample in the interpreter).", "",
+             "(emitting, NuSMV, replaying the counterexample in the interpreter). One NuSMV process "
+             "checks all the properties of a level, so `time limit` (the `--nusmv-timeout`) leaves every "
+             "property of that level undecided.", "",
              "| L | NuSMV LTL | NuSMV CTL | NuSMV invariant | NuSMV wall s |", "|---|---|---|---|---|"]
     for level in levels:
         row = bundled_row(binary_tree_bt(level), f"binary_tree_{level}.bt")
