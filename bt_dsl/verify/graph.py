@@ -109,7 +109,7 @@ def explore(
             g.initial_inputs[i] = inp
     head = 0
     while head < len(states):
-        if deadline is not None and (head & 63) == 0 and time.monotonic() > deadline:
+        if deadline is not None and time.monotonic() > deadline:
             g.complete, g.stopped = False, "time limit"
             break
         if max_states is not None and len(states) > max_states:

@@ -4,8 +4,10 @@ the binary-tree benchmark gets its known verdicts; limits give `unknown`, never 
 
 from __future__ import annotations
 
+import time
+
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, reject, settings
 
 import bt_dsl
 from bt_dsl.verify.bundled import verify_bundled
@@ -18,13 +20,23 @@ from verify_support import assert_confirmed, binary_tree_bt, describe
 
 SETTINGS = settings(max_examples=100, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+#: a random mission whose choices multiply (a dozen open choices in one tick is half a
+#: million pick paths per state) is left to the benchmarks: past this many seconds of
+#: exploration the example is rejected, never judged
+EXPLORE_S = 20.0
+
+
+def explored_in_time(report) -> bool:
+    return not any(r.verdict is Verdict.UNKNOWN and "time limit" in r.reason for r in report.results)
 
 
 @SETTINGS
 @given(missions(max_nodes=8, allow_overflow=True))
 def test_every_counterexample_replays_and_violates_its_property(source):
     m = bt_dsl.load(source)
-    report = verify_bundled(m)
+    report = verify_bundled(m, timeout=EXPLORE_S)
+    if not explored_in_time(report):
+        reject()
     names = [r.name for r in report.results]
     assert "range_ok" in names and all(s.name in names for s in m.specs), describe(report)
     for r in report.results:
@@ -38,8 +50,12 @@ def test_every_counterexample_replays_and_violates_its_property(source):
 def test_compiled_and_interpreted_exploration_agree(source):
     m = bt_dsl.load(source)
     fair = [f.expr for f in m.environment.fairs]
-    fast = verify_bundled(m)
-    slow = ExplicitChecker(InterpreterTS(m), fair)
+    fast = verify_bundled(m, timeout=EXPLORE_S)
+    if not explored_in_time(fast):
+        reject()
+    slow = ExplicitChecker(InterpreterTS(m), fair, deadline=time.monotonic() + 4 * EXPLORE_S)
+    if not slow.complete:
+        reject()
     assert {r.name: r.states for r in fast.results if r.states is not None} == {
         r.name: slow.graph.size for r in fast.results if r.states is not None}
     for spec in m.specs:

@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, reject, settings
 from hypothesis import strategies as st
 
 import bt_dsl
@@ -48,12 +49,23 @@ SLOW = bool(os.environ.get("SYMBOLIC_SLOW"))
 LTL_TIMEOUT = 10.0
 
 
-def explicit(m) -> ExplicitChecker:
+#: seconds of explicit exploration before a random example is rejected (see
+#: test_bundled_missions.EXPLORE_S: a mission whose choices multiply is for the benchmarks)
+EXPLORE_S = 20.0
+
+
+def explicit(m, limit: float | None = None) -> ExplicitChecker:
+    """The explicit engine's graph of `m`; with `limit` (random examples only), an
+    exploration that takes longer rejects the example."""
     try:
         ts = CompiledMission(m)
     except Unsupported:
         ts = InterpreterTS(m)
-    return ExplicitChecker(ts, [f.expr for f in m.environment.fairs])
+    ex = ExplicitChecker(ts, [f.expr for f in m.environment.fairs],
+                         deadline=None if limit is None else time.monotonic() + limit)
+    if not ex.complete:
+        reject()
+    return ex
 
 
 def show(r: PropertyResult) -> str:
@@ -88,9 +100,10 @@ def agree(m, ex: ExplicitChecker, r: PropertyResult, holds: bool, context: str,
                                          f"{shortest}\n{show(r)}\n{context}")
 
 
-def check_everything(source: str, encoding: Encoding, ltl_decided: bool = False) -> None:
+def check_everything(source: str, encoding: Encoding, ltl_decided: bool = False,
+                     limit: float | None = None) -> None:
     m = bt_dsl.load(source)
-    ex = explicit(m)
+    ex = explicit(m, limit)
     g = ex.graph
     for spec in m.specs:
         if spec.kind is SpecKind.INVARIANT:
@@ -123,7 +136,7 @@ def check_everything(source: str, encoding: Encoding, ltl_decided: bool = False)
 @given(missions(max_nodes=6, max_vars=2, max_env_vars=1, max_specs=2, spec_kinds=("invariant", "ltl"),
                 allow_overflow=True), st.sampled_from(list(Encoding)))
 def test_symbolic_verdicts_equal_the_explicit_engines_on_random_missions(source, encoding):
-    check_everything(source, encoding)
+    check_everything(source, encoding, limit=EXPLORE_S)
 
 
 SMALL_EXAMPLES = ["checklist", "counter", "docking", "patrol"]
@@ -261,3 +274,12 @@ def test_a_bounded_search_that_cannot_decide_is_unknown_with_its_bound():
     assert r.verdict is Verdict.UNKNOWN and r.bound == 4 and "bound limit" in r.reason, show(r)
     r = check_ltl(m, "stays_at_max", bound=2, timeout=60, prove=False)
     assert r.verdict is Verdict.UNKNOWN and r.bound == 2 and "bound limit" in r.reason, show(r)
+
+
+def test_a_pdr_time_limit_is_kept_even_where_spacer_ignores_its_own():
+    # `F G` on the reference mission: liveness-to-safety, which PDR does not finish in
+    # minutes; Spacer alone has run minutes past its timeout on such problems (the
+    # child process that runs it is killed at the limit)
+    m = bt_dsl.load(EXAMPLES / "pipeline_inspection.bt")
+    r = check_ltl(m, "mission_ends_station_keeping", timeout=3.0)
+    assert r.verdict is Verdict.UNKNOWN and "time limit" in r.reason, show(r)

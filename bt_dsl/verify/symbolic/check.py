@@ -333,7 +333,7 @@ def _ltl(m: Mission, sm: SymbolicMission, formula, atom_exprs, base: PropertyRes
         got = run.search(limit, deadline)
         if got is not None:
             return got
-        why = "bound limit"
+        why = "bound limit" if run.depth >= limit else "time limit"
     except TimeLimit:
         why = "time limit"
     depth = max(run.depth, 0)
@@ -424,7 +424,9 @@ class _LtlRun:
                 if dl.passed():
                     raise TimeLimit()
         except TimeLimit:
-            if self.outer.passed():
+            # a solver stopped by the check's own limit may return a hair before the clock
+            # says it passed: that is the check's time limit, not the end of a slice
+            if dl is self.outer or self.outer.passed():
                 raise
             return None  # the slice is over, not the check
         return None
