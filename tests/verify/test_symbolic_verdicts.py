@@ -4,7 +4,8 @@ counterexample they report replays in the interpreter and violates its property 
 - Random small missions (the shared strategy, with range overflows): every invariant,
   `range_ok` and `deadlock` gets a definite verdict equal to the explicit engine's, a
   counterexample as short as the explicit engine's shortest one; an LTL verdict, when
-  definite, is the explicit engine's. `SYMBOLIC_EXAMPLES=<n>` raises the count.
+  definite, is the explicit engine's; 200 missions a run (about 50 s; `SYMBOLIC_EXAMPLES=<n>`
+  changes the count).
 - The examples: the same, and the paper's printed pipeline properties (1)-(3) violated.
 - Hand-made missions: reachable deadlocks, no initial state, every kind of fault (the
   environment update's too), fairness, BehaVerify's binary tree; a bounded search that
@@ -44,7 +45,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 from families import binary_tree_bt, checklist_bt  # noqa: E402
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-RANDOM = int(os.environ.get("SYMBOLIC_EXAMPLES", "30"))
+RANDOM = int(os.environ.get("SYMBOLIC_EXAMPLES", "200"))
 SLOW = bool(os.environ.get("SYMBOLIC_SLOW"))
 LTL_TIMEOUT = 10.0
 
