@@ -80,7 +80,6 @@ from bt_dsl.model import (
     NodeAttr,
     NodeRef,
     OneOf,
-    OneShotPolicy,
     Parallel,
     ParallelPolicy,
     ParamRef,
@@ -98,6 +97,7 @@ from bt_dsl.model import (
     VarRef,
     walk,
 )
+from bt_dsl.model.tree import ONE_SHOT_ENDS, STATUS_REMAP
 
 #: what this backend can express: everything the model has (no "unsupported" diagnostics)
 CAPABILITIES = frozenset({
@@ -111,17 +111,6 @@ ENVIRONMENT = "environment"
 
 _EQ = re.compile(r"\(([A-Za-z0-9_$#\-]+) (=|!=) ([A-Za-z0-9_$#\-]+)\)")
 _ATOM = re.compile(r"-?[0-9]+|[A-Za-z_][A-Za-z0-9_$#]*|next\([A-Za-z_][A-Za-z0-9_$#]*\)")
-_COUNTED = (DecoratorKind.REPEAT, DecoratorKind.RETRY, DecoratorKind.TIMEOUT)
-_ONE_SHOT_ENDS = {OneShotPolicy.ON_SUCCESS: (S,), OneShotPolicy.ON_COMPLETION: (S, F)}
-_REMAP = {
-    DecoratorKind.INVERTER: {S: F, F: S},
-    DecoratorKind.SUCCESS_IS_FAILURE: {S: F},
-    DecoratorKind.FAILURE_IS_SUCCESS: {F: S},
-    DecoratorKind.FAILURE_IS_RUNNING: {F: R},
-    DecoratorKind.RUNNING_IS_FAILURE: {R: F},
-    DecoratorKind.RUNNING_IS_SUCCESS: {R: S},
-    DecoratorKind.SUCCESS_IS_RUNNING: {S: R},
-}
 
 
 # ---- the symbol table handed to readers of the emitted SMV ----------------------------
@@ -481,7 +470,7 @@ class _Translator:
                     self.child_name[inf.index] = smv_name(nm, ("child", inf.path), f"{inf.short}__child")
                 else:
                     self.local_memory[inf.index] = "-1"
-            elif isinstance(n, Decorator) and n.kind in _COUNTED:
+            elif isinstance(n, Decorator) and n.kind.takes_count:
                 if runs:
                     self.counter_name[inf.index] = smv_name(nm, ("count", inf.path), f"{inf.short}__count")
                 else:
@@ -832,7 +821,7 @@ class _Translator:
         else:
             c = inf.children[0]
             if n.kind is DecoratorKind.ONE_SHOT:
-                ends = [self.status_const[x] for x in _ONE_SHOT_ENDS[n.policy]]  # type: ignore[index]
+                ends = [self.status_const[x] for x in ONE_SHOT_ENDS[n.policy]]  # type: ignore[index]
                 if new is not INV:
                     fin = AND(g, sym.eq(self.mem(i), self.status_const[INV]),
                               OR(*(sym.eq(new_text, e) for e in ends)))
@@ -1044,7 +1033,7 @@ class _Translator:
             g = self.G(AND(g, NOT(bounce)), i, "go")
             if g == FALSE:
                 return
-        if n.kind in _COUNTED:
+        if n.kind.takes_count:
             self.set_mem(i, "0", AND(g, sym.ne(self.st(i), Rc)))
         self.tick(c, g)
         cs = self.st(c)
@@ -1058,7 +1047,7 @@ class _Translator:
         sym = self.sym
         n, i = inf.node, inf.index
         Rc, Sc, Fc = (self.status_const[x] for x in (R, S, F))
-        remap = _REMAP.get(n.kind)
+        remap = STATUS_REMAP.get(n.kind)
         if remap is not None:
             return CASE([(sym.eq(cs, self.status_const[a]), self.status_const[b])
                          for a, b in remap.items()], cs)
@@ -1449,7 +1438,7 @@ def _statuses(m: Mission, n) -> frozenset[Status]:
                          if isinstance(s, Return) for st in s.statuses)
     if isinstance(n, Decorator):
         child = _statuses(m, n.child)
-        remap = _REMAP.get(n.kind)
+        remap = STATUS_REMAP.get(n.kind)
         if remap is not None:
             return frozenset(remap.get(x, x) for x in child)
         many = n.count_value > 1

@@ -19,7 +19,7 @@ from bt_dsl.errors import BtError, Diagnostic, Span
 from bt_dsl.frontend.builder import build
 from bt_dsl.frontend.parser import too_deep
 from bt_dsl.model import Mission
-from bt_dsl.model.printer import format_mission
+from bt_dsl.model.printer import format_mission, value_text
 from bt_dsl.passes import analyse
 
 Source = str | os.PathLike
@@ -173,12 +173,18 @@ def _mission(source: "Source | Mission", constants: Constants = None) -> Mission
     if not isinstance(source, Mission):
         return load(source, constants=constants)
     if constants:
-        have = source.const_values
-        differ = {k: v for k, v in constants.items() if str(have.get(k)).lower() != str(v).lower()}
+        differ = _other_values(source, constants)
         if differ:
             raise ValueError(f"constants {differ} apply when a mission is loaded: pass the path, "
                              "or load(path, constants=...)")
     return source
+
+
+def _other_values(m: Mission, constants) -> dict:
+    """The `constants` that `m` was not loaded with (unknown names included)."""
+    have = m.const_values
+    return {k: v for k, v in constants.items()
+            if k not in have or value_text(have[k]) != value_text(v)}
 
 
 def summary(m: Mission) -> dict[str, int]:
@@ -286,8 +292,8 @@ def bind(source: "Source | Mission", binding=None, params=None, constants: Const
     flown.update(constants or {})  # -D on the command line wins over the binding
     if isinstance(source, Mission):
         mission = source
-        have = {k: str(v).lower() for k, v in mission.const_values.items()}
-        differ = [f"{k} = {v}" for k, v in flown.items() if k in have and have[k] != str(v).lower()]
+        known = {k: v for k, v in flown.items() if k in mission.const_values}  # others: S112 in the binding
+        differ = [f"{k} = {v}" for k, v in _other_values(mission, known).items()]
         if differ:
             raise BtError([Diagnostic("S112", f"the binding flies the mission with {', '.join(differ)}, but "
                                       "this mission was loaded with other values", Span(file=str(path or "")),
@@ -372,4 +378,4 @@ def simulate_campaign(source: "Source | Mission", scenario="nominal", binding=No
     result = campaign(bound, spec, seeds, executor=executor, jobs=jobs, progress=progress,
                       baseline=baseline, max_time=duration)
     return CampaignReport(result, bound.mission.name, name, tuple(seeds), jobs,
-                          _time.perf_counter() - t0, bound.constants_json())
+                          _time.perf_counter() - t0, bound.mission.overridden_json())

@@ -65,18 +65,13 @@ def constants_of(args) -> dict[str, str]:
     return parse_constants(getattr(args, "constants", None) or [])
 
 
-def constants_note(mission, file: str) -> str | None:
-    """One line naming the constants set at compile time, or None."""
-    over = mission.overridden_consts
-    if not over:
+def constants_note(constants: dict) -> str | None:
+    """One line naming the constants set at compile time (`Mission.overridden_json()`, or
+    a report's `constants`), or None when there are none."""
+    if not constants:
         return None
-    given = ", ".join(f"{c.name} = {value_text(c.value)} (file: {value_text(c.file_value)})" for c in over)
+    given = ", ".join(f"{k} = {value_text(c['value'])} (file: {value_text(c['file'])})" for k, c in constants.items())
     return f"constants set: {given}"
-
-
-def constants_json(mission) -> dict:
-    """{name: {"value", "file"}} of the constants set at compile time (in JSON outputs)."""
-    return {c.name: {"value": c.value, "file": c.file_value} for c in mission.overridden_consts}
 
 
 def make_parser() -> ArgumentParser:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from bt_dsl import api
 from bt_dsl.backends import TARGETS
-from bt_dsl.cli import (EXIT_INPUT, EXIT_OK, EXIT_UNKNOWN, add_constants_option, constants_json, constants_note,
+from bt_dsl.cli import (EXIT_INPUT, EXIT_OK, EXIT_UNKNOWN, add_constants_option, constants_note,
                         constants_of, print_diagnostics)
 from bt_dsl.cli.progress import ProgressLine
 from bt_dsl.cli.verify_cmd import render_report, write_traces
@@ -53,7 +53,7 @@ def run(args) -> int:
         return EXIT_INPUT
     s = api.summary(mission)
     print(f"check   ok: {s['nodes']} nodes, {s['variables']} variables, {s['specs']} specs")
-    note = constants_note(mission, args.file)
+    note = constants_note(mission.overridden_json())
     if note:
         print(f"        {note}")
     out = Path(args.output)
@@ -61,7 +61,7 @@ def run(args) -> int:
 
     with ProgressLine("verify: ") as progress:
         report = api.verify(mission, engine=args.engine, timeout=args.timeout, progress=progress)
-    (out / "verify.json").write_text(json.dumps({**report.to_json(), "constants": constants_json(mission)}, indent=2) + "\n", encoding="utf-8")
+    (out / "verify.json").write_text(json.dumps({**report.to_json(), "constants": mission.overridden_json()}, indent=2) + "\n", encoding="utf-8")
     write_traces(report, out / "traces")
     expected = set(args.expect_violated)
     unknown_names = expected - {r.name for r in report.results}

@@ -6,7 +6,7 @@ import json
 import sys
 
 from bt_dsl import api
-from bt_dsl.cli import EXIT_INPUT, EXIT_OK, add_constants_option, constants_json, constants_note, constants_of, print_diagnostics
+from bt_dsl.cli import EXIT_INPUT, EXIT_OK, add_constants_option, constants_note, constants_of, print_diagnostics
 
 
 def add_parser(sub):
@@ -33,7 +33,7 @@ def run(args) -> int:
                      "diagnostics": [_diag_json(d) for d in diags]}
             if mission is not None:
                 entry["summary"] = api.summary(mission)
-                entry["constants"] = constants_json(mission)
+                entry["constants"] = mission.overridden_json()
             report.append(entry)
             continue
         print_diagnostics(diags, text)
@@ -42,7 +42,7 @@ def run(args) -> int:
         if mission is not None:
             s = api.summary(mission)
             print(f"{f}: ok: {s['nodes']} nodes, {s['variables']} variables, {s['specs']} specs{wtext}")
-            note = constants_note(mission, f)
+            note = constants_note(mission.overridden_json())
             if note:
                 print(f"{f}: {note}")
         else:

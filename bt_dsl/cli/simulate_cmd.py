@@ -18,7 +18,7 @@ import sys
 import time
 
 from bt_dsl import api
-from bt_dsl.cli import EXIT_INPUT, EXIT_INTERNAL, EXIT_OK, add_constants_option, constants_json, constants_of
+from bt_dsl.cli import EXIT_INPUT, EXIT_INTERNAL, EXIT_OK, add_constants_option, constants_note, constants_of
 from bt_dsl.model.printer import value_text
 
 
@@ -152,19 +152,14 @@ def _table(rows: list[tuple[str, ...]], header: tuple[str, ...] | None = None) -
     return "\n".join(out)
 
 
-def flown_lines(mission, file: str) -> list[str]:
-    """The constants flown with other values than the file's, and the command that
-    verifies the model with exactly those values (what flies is what was checked)."""
-    return _flown_from_json(constants_json(mission), file)
-
-
-def _flown_from_json(constants: dict, file: str) -> list[str]:
-    if not constants:
+def flown_lines(constants: dict, file: str) -> list[str]:
+    """The constants flown with other values than the file's (`Mission.overridden_json()`),
+    and the command that verifies the model with exactly those values."""
+    note = constants_note(constants)
+    if note is None:
         return []
-    given = ", ".join(f"{k} = {value_text(c['value'])} (file: {value_text(c['file'])})"
-                      for k, c in constants.items())
     flags = " ".join(f"-D {k}={value_text(c['value'])}" for k, c in constants.items())
-    return [f"constants set: {given}", f"  verified by: bt-compile verify {file} {flags}"]
+    return [note, f"  verified by: bt-compile verify {file} {flags}"]
 
 
 def render_run(run, file: str) -> str:
@@ -176,7 +171,7 @@ def render_run(run, file: str) -> str:
         f"{run.wall_s:.2f} s ({factor:.0f}x real time), {run.run_metrics['ticks']} ticks of "
         f"{run.bound.params.runner.tick_period:g} s",
         f"binding {run.bound.binding.source}; generated code {run.bound.package.name}",
-        *flown_lines(run.bound.mission, file),
+        *flown_lines(run.bound.mission.overridden_json(), file),
         "",
         _table(metric_rows(m, run.run_metrics), ("metric", "value")),
         "",
@@ -312,7 +307,7 @@ def render_campaign(report, file: str) -> str:
     lines = [
         f"{file} in scenario {report.scenario}: {n} runs (seeds {report.seeds[0]}..{report.seeds[-1]}) "
         f"in {report.wall_s:.1f} s on {report.jobs} process(es)",
-        *_flown_from_json(report.constants, file),
+        *flown_lines(report.constants, file),
         "",
         _table(rows, ("metric", "median", "5 %", "95 %", "runs")),
         "",

@@ -16,7 +16,7 @@ from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 from bt_dsl import api
-from bt_dsl.cli import EXIT_INPUT, EXIT_INTERNAL, add_constants_option, constants_json, constants_note, constants_of
+from bt_dsl.cli import EXIT_INPUT, EXIT_INTERNAL, add_constants_option, constants_note, constants_of
 from bt_dsl.cli.progress import ProgressLine
 from bt_dsl.cli.run_cmd import render_table
 from bt_dsl.model.printer import expr as print_expr
@@ -64,9 +64,9 @@ def run(args) -> int:
         print(f"bt-compile verify: error: {exc.args[0]}", file=sys.stderr)
         return EXIT_INPUT
     if args.format == "json":
-        print(json.dumps({**report.to_json(), "constants": constants_json(mission)}, indent=2))
+        print(json.dumps({**report.to_json(), "constants": mission.overridden_json()}, indent=2))
     else:
-        note = constants_note(mission, args.file)
+        note = constants_note(mission.overridden_json())
         if note:
             print(f"{args.file}: {note}")
         print(render_report(report, args.file, mission))

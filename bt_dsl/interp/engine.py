@@ -30,13 +30,13 @@ from bt_dsl.model import (
     InRange,
     IntType,
     OneOf,
-    OneShotPolicy,
     ParallelPolicy,
     Return,
     Scope,
     Status,
     Type,
 )
+from bt_dsl.model.tree import ONE_SHOT_ENDS, STATUS_REMAP
 from bt_dsl.model.evaluate import evaluate
 
 S, F, R, INV = Status.SUCCESS, Status.FAILURE, Status.RUNNING, Status.INVALID
@@ -44,17 +44,6 @@ S, F, R, INV = Status.SUCCESS, Status.FAILURE, Status.RUNNING, Status.INVALID
 #: pick(node, label, options) -> one of options
 Pick = Callable[[str, str, tuple], Any]
 
-_REMAP = {
-    DecoratorKind.INVERTER: {S: F, F: S},
-    DecoratorKind.SUCCESS_IS_FAILURE: {S: F},
-    DecoratorKind.FAILURE_IS_SUCCESS: {F: S},
-    DecoratorKind.FAILURE_IS_RUNNING: {F: R},
-    DecoratorKind.RUNNING_IS_FAILURE: {R: F},
-    DecoratorKind.RUNNING_IS_SUCCESS: {R: S},
-    DecoratorKind.SUCCESS_IS_RUNNING: {S: R},
-}
-_COUNTED = (DecoratorKind.REPEAT, DecoratorKind.RETRY, DecoratorKind.TIMEOUT)
-_ONE_SHOT_ENDS = {OneShotPolicy.ON_SUCCESS: (S,), OneShotPolicy.ON_COMPLETION: (S, F)}
 
 
 def type_values(t: Type) -> tuple:
@@ -62,7 +51,7 @@ def type_values(t: Type) -> tuple:
 
 
 def initial_memory(lay: Layout) -> tuple:
-    return tuple(0 if n.kind is Kind.DECORATOR and n.decorator in _COUNTED else None
+    return tuple(0 if n.kind is Kind.DECORATOR and n.decorator.takes_count else None
                  for n in lay.nodes)
 
 
@@ -200,7 +189,7 @@ class TickRun:
                 # Selector resets current_child to the first child whenever it is not RUNNING
                 if st[i] is not R:
                     mem[i] = None
-            elif n.kind is Kind.DECORATOR and n.decorator in _COUNTED:
+            elif n.kind is Kind.DECORATOR and n.decorator.takes_count:
                 # initialise() resets the counter on the next tick when not RUNNING
                 if st[i] is not R:
                     mem[i] = 0
@@ -425,7 +414,7 @@ class TickRun:
             st[i] = new
             self.obs[i] = new
             return
-        if st[i] is not R and n.decorator in _COUNTED:
+        if st[i] is not R and n.decorator.takes_count:
             self.mem[i] = 0  # initialise(): Repeat.success / Retry.failures / ticks = 0
         c = n.children[0]
         self.tick(c)
@@ -437,7 +426,7 @@ class TickRun:
 
     def _update_decorator(self, n: NodeInfo, cs: Status) -> Status:
         d, i = n.decorator, n.index
-        remap = _REMAP.get(d)  # type: ignore[arg-type]
+        remap = STATUS_REMAP.get(d)  # type: ignore[arg-type]
         if remap is not None:
             return remap.get(cs, cs)
         if d is DecoratorKind.REPEAT:
@@ -468,7 +457,7 @@ class TickRun:
         was_running = self.st[i] is R
         # terminate(new): OneShot records its final status
         if n.decorator is DecoratorKind.ONE_SHOT and self.mem[i] is None \
-                and new in _ONE_SHOT_ENDS[n.one_shot]:  # type: ignore[index]
+                and new in ONE_SHOT_ENDS[n.one_shot]:  # type: ignore[index]
             self.mem[i] = new
         if new is INV and was_running:
             self.halted.add(i)

@@ -192,6 +192,10 @@ class Mission:
         """The constants whose value was set at compile time (`-D`), in declaration order."""
         return tuple(c for c in self.consts if c.file_value is not None)
 
+    def overridden_json(self) -> dict[str, dict]:
+        """`overridden_consts` as the JSON outputs give them: {name: {"value", "file"}}."""
+        return {c.name: {"value": c.value, "file": c.file_value} for c in self.overridden_consts}
+
     @cached_property
     def enum_types(self) -> dict[str, EnumDecl]:
         return {e.name: e for e in self.enums}

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 from bt_dsl.errors import NO_SPAN, Span
 from bt_dsl.model.expr import Expr
+from bt_dsl.model.types import Status
 
 
 class CompositeKind(enum.Enum):
@@ -46,6 +47,25 @@ class DecoratorKind(enum.Enum):
 class OneShotPolicy(enum.Enum):
     ON_SUCCESS = "on_success"
     ON_COMPLETION = "on_completion"
+
+
+#: what each status-remapping decorator makes of its child's status (others pass through),
+#: as py_trees' decorators do; every reader of the tree uses this one table
+STATUS_REMAP: dict[DecoratorKind, dict[Status, Status]] = {
+    DecoratorKind.INVERTER: {Status.SUCCESS: Status.FAILURE, Status.FAILURE: Status.SUCCESS},
+    DecoratorKind.SUCCESS_IS_FAILURE: {Status.SUCCESS: Status.FAILURE},
+    DecoratorKind.FAILURE_IS_SUCCESS: {Status.FAILURE: Status.SUCCESS},
+    DecoratorKind.FAILURE_IS_RUNNING: {Status.FAILURE: Status.RUNNING},
+    DecoratorKind.RUNNING_IS_FAILURE: {Status.RUNNING: Status.FAILURE},
+    DecoratorKind.RUNNING_IS_SUCCESS: {Status.RUNNING: Status.SUCCESS},
+    DecoratorKind.SUCCESS_IS_RUNNING: {Status.SUCCESS: Status.RUNNING},
+}
+
+#: the child statuses after which `one_shot(policy)` keeps returning that status
+ONE_SHOT_ENDS: dict[OneShotPolicy, tuple[Status, ...]] = {
+    OneShotPolicy.ON_SUCCESS: (Status.SUCCESS,),
+    OneShotPolicy.ON_COMPLETION: (Status.SUCCESS, Status.FAILURE),
+}
 
 
 class LeafKind(enum.Enum):

@@ -21,18 +21,10 @@ from bt_dsl.model import (
     Status,
     walk_stmts,
 )
+from bt_dsl.model.tree import STATUS_REMAP
 
 S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 
-_REMAP = {
-    DecoratorKind.INVERTER: {S: F, F: S},
-    DecoratorKind.SUCCESS_IS_FAILURE: {S: F},
-    DecoratorKind.FAILURE_IS_SUCCESS: {F: S},
-    DecoratorKind.FAILURE_IS_RUNNING: {F: R},
-    DecoratorKind.RUNNING_IS_FAILURE: {R: F},
-    DecoratorKind.RUNNING_IS_SUCCESS: {R: S},
-    DecoratorKind.SUCCESS_IS_RUNNING: {S: R},
-}
 
 
 def written_vars(m: Mission) -> set[str]:
@@ -56,8 +48,8 @@ def possible_statuses(m: Mission, n: Node) -> frozenset[Status]:
         return frozenset(st) or frozenset({S, F, R})
     if isinstance(n, Decorator):
         child = possible_statuses(m, n.child)
-        if n.kind in _REMAP:
-            return frozenset(_REMAP[n.kind].get(s, s) for s in child)
+        if n.kind in STATUS_REMAP:
+            return frozenset(STATUS_REMAP[n.kind].get(s, s) for s in child)
         if n.kind is DecoratorKind.REPEAT:
             return frozenset({R} | ({F} & child) | ({S} if S in child else set())) | (
                 {R} if S in child else frozenset())

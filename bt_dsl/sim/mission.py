@@ -739,10 +739,6 @@ class BoundMission:
                                                                             tick_period=binding.tick_period))
         return cls(mission, binding, generated_package(mission), params)
 
-    def constants_json(self) -> dict[str, Any]:
-        """The constants flown with values other than the file's: {name: {value, file}}."""
-        return {c.name: {"value": c.value, "file": c.file_value} for c in self.mission.overridden_consts}
-
     def __call__(self, info: MissionInfo) -> BoundController:
         return BoundController(self, info)
 
@@ -781,7 +777,7 @@ class SimulationRun:
         return {
             "mission": self.bound.mission.name,
             "binding": self.bound.binding.source,
-            "constants": self.bound.constants_json(),
+            "constants": self.bound.mission.overridden_json(),
             "scenario": self.scenario.name,
             "seed": self.seed,
             "wall_s": self.wall_s,
@@ -850,7 +846,7 @@ class CampaignReport:
     seeds: tuple[int, ...]
     jobs: int
     wall_s: float
-    #: the constants flown with values other than the file's (`BoundMission.constants_json`)
+    #: the constants flown with values other than the file's (`Mission.overridden_json()`)
     constants: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def _count(self, metric: str) -> int:

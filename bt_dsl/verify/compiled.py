@@ -54,7 +54,6 @@ from bt_dsl.model import (
     NodeAttr,
     NodeRef,
     OneOf,
-    OneShotPolicy,
     ParallelPolicy,
     ParamRef,
     Return,
@@ -69,6 +68,7 @@ from bt_dsl.model import (
     walk,
     walk_stmts,
 )
+from bt_dsl.model.tree import ONE_SHOT_ENDS, STATUS_REMAP
 from bt_dsl.verify.ts import StepError
 
 S, F, R, INV = 0, 1, 2, 3
@@ -80,17 +80,8 @@ CODE = {Status.SUCCESS: S, Status.FAILURE: F, Status.RUNNING: R, Status.INVALID:
 STATUS_OF = {v: k for k, v in CODE.items()}
 _STATUS_NAMES = tuple(STATUS_OF[c].value for c in range(4))
 
-_REMAP = {
-    DecoratorKind.INVERTER: {S: F, F: S},
-    DecoratorKind.SUCCESS_IS_FAILURE: {S: F},
-    DecoratorKind.FAILURE_IS_SUCCESS: {F: S},
-    DecoratorKind.FAILURE_IS_RUNNING: {F: R},
-    DecoratorKind.RUNNING_IS_FAILURE: {R: F},
-    DecoratorKind.RUNNING_IS_SUCCESS: {R: S},
-    DecoratorKind.SUCCESS_IS_RUNNING: {S: R},
-}
-_COUNTED = (DecoratorKind.REPEAT, DecoratorKind.RETRY, DecoratorKind.TIMEOUT)
-_ONE_SHOT_ENDS = {OneShotPolicy.ON_SUCCESS: (S,), OneShotPolicy.ON_COMPLETION: (S, F)}
+_REMAP = {k: {CODE[a]: CODE[b] for a, b in m.items()} for k, m in STATUS_REMAP.items()}
+_ONE_SHOT_ENDS = {p: tuple(CODE[s] for s in ends) for p, ends in ONE_SHOT_ENDS.items()}
 
 
 class Unsupported(Exception):
@@ -277,7 +268,7 @@ class CompiledMission:
             if n.kind in (Kind.SEQUENCE, Kind.SELECTOR):
                 self.mem_slot[n.index] = len(self.mem_slot)
                 biggest = max(biggest, len(n.children))
-            elif n.kind is Kind.DECORATOR and (n.decorator in _COUNTED or n.decorator is DecoratorKind.ONE_SHOT):
+            elif n.kind is Kind.DECORATOR and (n.decorator.takes_count or n.decorator is DecoratorKind.ONE_SHOT):
                 self.mem_slot[n.index] = len(self.mem_slot)
                 biggest = max(biggest, n.count + 1)
         self.mem_bytes = biggest < 250
@@ -534,7 +525,7 @@ class CompiledMission:
                 out(ind, f"MEM[{self.mem_slot[i]}] = NONE")
         elif n.kind is Kind.SELECTOR:
             out(ind, f"if ST[{i}] != 2: MEM[{self.mem_slot[i]}] = NONE")
-        elif n.kind is Kind.DECORATOR and n.decorator in _COUNTED:
+        elif n.kind is Kind.DECORATOR and n.decorator.takes_count:
             out(ind, f"if ST[{i}] != 2: MEM[{self.mem_slot[i]}] = 0")
 
     def _stop_children_unless_invalid(self, out, ind, children) -> None:
@@ -724,7 +715,7 @@ class CompiledMission:
             out(2, f"if new != 2: p{i}(new)")
             out(2, f"ST[{i}] = OBS[{i}] = new")
             out(2, "return")
-        if d in _COUNTED:
+        if d.takes_count:
             out(1, f"if ST[{i}] != 2: MEM[{ms}] = 0")
         out(1, self._tick_call(c))
         out(1, f"cs = ST[{c}]")
@@ -814,7 +805,7 @@ class CompiledMission:
         ne, nb = self.n_env, self.n_bb
         memory: list = [None] * self.lay.n
         for n in self.lay.nodes:
-            if n.kind is Kind.DECORATOR and n.decorator in _COUNTED:
+            if n.kind is Kind.DECORATOR and n.decorator.takes_count:
                 memory[n.index] = 0
         for i, slot in self.mem_slot.items():
             v = mem[slot]
@@ -863,7 +854,7 @@ class CompiledMission:
         mem = []
         for i, slot in sorted(self.mem_slot.items(), key=lambda p: p[1]):
             n = lay.nodes[i]
-            mem.append(0 if n.kind is Kind.DECORATOR and n.decorator in _COUNTED else self.NONE)
+            mem.append(0 if n.kind is Kind.DECORATOR and n.decorator.takes_count else self.NONE)
         mem_c = bytes(mem) if self.mem_bytes else tuple(mem)
         for values in vals.tuples():
             ordered = (*values[nb:nb + ne], *values[:nb], *values[nb + ne:])

@@ -88,6 +88,22 @@ def test_generated_code_compiles_and_imports_only_py_trees_and_the_standard_libr
                 assert name.split(".")[0] in allowed, f"{file.relative_to(tmp_path)} imports {name}"
 
 
+def test_behaviours_import_exactly_the_runtime_names_they_use():
+    # the examples plus a tree without leaves, which imports nothing from the runtime
+    sources = [(p.name, bt_dsl.load(str(p))) for p in EXAMPLES]
+    sources.append(("empty", bt_dsl.load("mission e\nblackboard { b: bool = true }\ntree sequence(memory) g {}\n")))
+    for name, m in sources:
+        text = next(t for f, t in emit(m, "py_trees", EmitOptions(source_name=name)).items()
+                    if f.endswith("/behaviours.py"))
+        tree = ast.parse(text)
+        imported = {a.asname or a.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+                    and node.module == "runtime" and node.level == 1 for a in node.names}
+        used = {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)} | {
+            node.value.id for node in ast.walk(tree)
+            if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)}
+        assert imported <= used, f"{name}: unused imports {sorted(imported - used)}"
+
+
 def test_generated_lines_stay_short_except_long_strings():
     for path in EXAMPLES:
         for rel, text in _emit(path).items():

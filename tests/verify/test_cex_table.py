@@ -11,7 +11,7 @@ import pytest
 
 import bt_dsl
 from bt_dsl import api
-from bt_dsl.cli.run_cmd import render_table
+from bt_dsl.cli.run_cmd import _short_paths, render_table
 from bt_dsl.cli.verify_cmd import render_report
 from bt_dsl.verify.atoms import atom_text, atom_values, faulting_variable, mentions, spec_atoms
 from bt_dsl.verify.result import VerifyReport
@@ -312,3 +312,14 @@ def test_run_table_is_unchanged():
     trace = api.run(m, 4, inputs=inputs)
     got = render_table(trace, width=100)
     assert got == RUN_BEFORE, f"got:\n{got}\nexpected:\n{RUN_BEFORE}"
+
+
+def test_locals_are_labelled_by_the_shortest_tail_no_other_leaf_has():
+    paths = ["root/a/Go", "root/b/Go", "root/b/Stop", "root/Go"]
+    short = _short_paths(paths)
+    assert short == {"root/a/Go": "a/Go", "root/b/Go": "b/Go", "root/b/Stop": "Stop", "root/Go": "root/Go"}
+    assert len(set(short.values())) == len(paths)
+    # the pipeline: the two Surface instances are told apart by their own names
+    table = render_table(api.run(EXAMPLES / "pipeline_inspection.bt", 2), width=250)
+    rows = [ln.split()[0] for ln in table.split("locals\n", 1)[1].split("\nstatus", 1)[0].splitlines()]
+    assert rows == ["FinalSurface.commanded", "EmergencySurface.commanded"], table

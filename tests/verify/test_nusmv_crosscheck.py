@@ -199,38 +199,7 @@ invariant c_ok: c <= 1
 ltl l: G F (c == 1)
 """,
     # names that are SMV keywords or constants
-    "names": """
-mission names
-enum Mode { next, init, invalid, TRUE, FALSE }
-environment {
-  xor: bool
-  case: int 0..1
-  esac: bool
-}
-blackboard {
-  MODULE: Mode = next
-  union: bool = false
-  init: int 0..1 = 0
-}
-action next reads esac writes MODULE, union, init {
-  var ini: bool = false
-  init := 1 - init
-  ini := esac
-  if ini { MODULE := {invalid, TRUE} } else { MODULE := Mode.FALSE }
-  union := not union
-  return success
-}
-check self = case == 1
-tree selector(reactive) VAR {
-  self as IVAR
-  next as DEFINE
-  sequence(reactive) MODULE_ { self as X_  next as esac_ }
-}
-invariant ok: DEFINE.success -> union or not union
-ltl g: (G F DEFINE.active) or F (MODULE == Mode.TRUE)
-ctl h: AG (IVAR.failure -> DEFINE.active)
-invariant m: MODULE != Mode.init
-""",
+    "names": (Path(__file__).resolve().parents[1] / "fixtures" / "smv_reserved_names.bt").read_text(encoding="utf-8"),
     # an environment update with guarded choices, assumes and fairness; LTL with U, R, W
     "environment": """
 mission env

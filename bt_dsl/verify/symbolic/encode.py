@@ -74,7 +74,6 @@ from bt_dsl.model import (
     NodeAttr,
     NodeRef,
     OneOf,
-    OneShotPolicy,
     ParallelPolicy,
     ParamRef,
     Return,
@@ -90,6 +89,7 @@ from bt_dsl.model import (
     walk,
     walk_stmts,
 )
+from bt_dsl.model.tree import ONE_SHOT_ENDS, STATUS_REMAP
 from bt_dsl.verify.symbolic.values import (
     N_STATUS,
     SORT_BOOL,
@@ -109,17 +109,8 @@ from bt_dsl.verify.symbolic.values import (
 S, F, R, INV = (STATUS_CODES[s] for s in (Status.SUCCESS, Status.FAILURE, Status.RUNNING, Status.INVALID))
 #: the memory value of a current child index that the interpreter keeps as None
 NO_CHILD = -1
-_COUNTED = (DecoratorKind.REPEAT, DecoratorKind.RETRY, DecoratorKind.TIMEOUT)
-_REMAP = {
-    DecoratorKind.INVERTER: {S: F, F: S},
-    DecoratorKind.SUCCESS_IS_FAILURE: {S: F},
-    DecoratorKind.FAILURE_IS_SUCCESS: {F: S},
-    DecoratorKind.FAILURE_IS_RUNNING: {F: R},
-    DecoratorKind.RUNNING_IS_FAILURE: {R: F},
-    DecoratorKind.RUNNING_IS_SUCCESS: {R: S},
-    DecoratorKind.SUCCESS_IS_RUNNING: {S: R},
-}
-_ONE_SHOT_ENDS = {OneShotPolicy.ON_SUCCESS: (S,), OneShotPolicy.ON_COMPLETION: (S, F)}
+_REMAP = {k: {STATUS_CODES[a]: STATUS_CODES[b] for a, b in m.items()} for k, m in STATUS_REMAP.items()}
+_ONE_SHOT_ENDS = {p: tuple(STATUS_CODES[s] for s in ends) for p, ends in ONE_SHOT_ENDS.items()}
 
 
 class Unsupported(Exception):
@@ -518,7 +509,7 @@ class SymbolicMission:
             return "index"
         if n.kind is Kind.SEQUENCE and n.memory and n.children:
             return "index"
-        if n.kind is Kind.DECORATOR and n.decorator in _COUNTED:
+        if n.kind is Kind.DECORATOR and n.decorator.takes_count:
             return "counter"
         if n.kind is Kind.DECORATOR and n.decorator is DecoratorKind.ONE_SHOT:
             return "final"
@@ -1066,7 +1057,7 @@ class _Step:
             g = c.and_(g, c.not_(final))
             if g is c.FALSE:
                 return
-        if n.decorator in _COUNTED:
+        if n.decorator.takes_count:
             self.put_mem(i, c.and_(g, c.not_(self.is_(self.st[i], R))), c.num(0))
         self.tick(child, g)
         cs = self.st[child]
